@@ -1,0 +1,96 @@
+cmake_minimum_required(VERSION 3.21)
+
+project(bioquad VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Header-only quadrotor control library")
+
+# True when bioquad is the top-level project (not pulled in via
+# add_subdirectory / FetchContent). Requires CMake >= 3.21.
+set(bioquad_IS_TOP ${PROJECT_IS_TOP_LEVEL})
+
+option(BIOQUAD_BUILD_TESTS    "Build the bioquad unit tests"               ${bioquad_IS_TOP})
+option(BIOQUAD_BUILD_SIM      "Build the CVODE simulator and apps"         ${bioquad_IS_TOP})
+option(BIOQUAD_BUILD_EXAMPLES "Build the examples"                         ${bioquad_IS_TOP})
+option(BIOQUAD_INSTALL        "Generate install rules and package config"  ${bioquad_IS_TOP})
+option(BIOQUAD_WERROR         "Treat warnings as errors in bioquad's own targets" ${bioquad_IS_TOP})
+
+if(bioquad_IS_TOP AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  message(STATUS "bioquad: no build type given, defaulting to Release")
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  set_property(CACHE CMAKE_BUILD_TYPE PROPERTY STRINGS Debug Release RelWithDebInfo MinSizeRel)
+endif()
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# ---------------------------------------------------------------------------
+# The library (header-only)
+# ---------------------------------------------------------------------------
+add_library(bioquad INTERFACE)
+add_library(bioquad::bioquad ALIAS bioquad)
+target_compile_features(bioquad INTERFACE cxx_std_17)
+target_include_directories(bioquad INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(bioquad INTERFACE Eigen3::Eigen)
+
+# ---------------------------------------------------------------------------
+# Warning flags for bioquad's own executables/tests (never exported/installed)
+# ---------------------------------------------------------------------------
+add_library(bioquad_warnings INTERFACE)
+if(MSVC)
+  target_compile_options(bioquad_warnings INTERFACE /W4 /permissive-)
+  if(BIOQUAD_WERROR)
+    target_compile_options(bioquad_warnings INTERFACE /WX)
+  endif()
+else()
+  target_compile_options(bioquad_warnings INTERFACE -Wall -Wextra -Wpedantic)
+  if(BIOQUAD_WERROR)
+    target_compile_options(bioquad_warnings INTERFACE -Werror)
+  endif()
+endif()
+
+# ---------------------------------------------------------------------------
+# Install + package config
+# ---------------------------------------------------------------------------
+if(BIOQUAD_INSTALL)
+  include(CMakePackageConfigHelpers)
+  set(BIOQUAD_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/bioquad)
+
+  install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS bioquad EXPORT bioquadTargets)
+  install(EXPORT bioquadTargets
+    NAMESPACE bioquad::
+    DESTINATION ${BIOQUAD_CMAKE_INSTALL_DIR})
+
+  configure_package_config_file(
+    ${CMAKE_CURRENT_SOURCE_DIR}/cmake/bioquadConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/bioquadConfig.cmake
+    INSTALL_DESTINATION ${BIOQUAD_CMAKE_INSTALL_DIR})
+  write_basic_package_version_file(
+    ${CMAKE_CURRENT_BINARY_DIR}/bioquadConfigVersion.cmake
+    VERSION ${PROJECT_VERSION}
+    COMPATIBILITY SameMajorVersion
+    ARCH_INDEPENDENT)
+  install(FILES
+    ${CMAKE_CURRENT_BINARY_DIR}/bioquadConfig.cmake
+    ${CMAKE_CURRENT_BINARY_DIR}/bioquadConfigVersion.cmake
+    DESTINATION ${BIOQUAD_CMAKE_INSTALL_DIR})
+endif()
+
+# ---------------------------------------------------------------------------
+# Sub-projects
+# ---------------------------------------------------------------------------
+if(BIOQUAD_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/CMakeLists.txt)
+  add_subdirectory(src/sim)
+  add_subdirectory(apps)
+endif()
+
+if(BIOQUAD_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+
+if(BIOQUAD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,2 @@
+add_executable(bioquad_example_hover hover_step.cpp)
+target_link_libraries(bioquad_example_hover PRIVATE bioquad::bioquad bioquad_warnings)

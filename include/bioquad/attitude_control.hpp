@@ -1,0 +1,153 @@
+#pragma once
+/// @file attitude_control.hpp
+/// Inner loop: the angle loop (not designed in [P]: a documented DEVIATION) and the sliding-mode rate loop,
+/// [P] Eq. (13)-(21): equivalent control with sign (SMC), saturation (SAT) or a shunting filter (BSMC).
+
+#include <bioquad/rotation.hpp>
+#include <bioquad/shunting.hpp>
+#include <bioquad/vehicle.hpp>
+
+namespace bioquad {
+
+enum class RateLaw {
+  sliding_mode_sign,        ///< "smc",  [P] Eq. (19)
+  sliding_mode_saturation,  ///< "sat",  [P] Eq. (20)
+  bio_sliding_mode,         ///< "bsmc", [P] Eq. (21)
+};
+
+/// DEVIATION from [P]: [P] never designs the angle loop u_theta (READING item 11). We use the form Eq. (5)
+/// suggests, u_theta = dTheta_c + K_Theta e_Theta and w_c = R_Theta^-1 u_theta. dTheta_c has no analytic
+/// form (the angle commands come from the outer loop), so it is a backward difference of the commands,
+/// primed on the first step (no spike at start). Without it the angle loop's lag destabilises [P]'s
+/// lightly damped outer loop (docs/paper-notes.md, "Angle loop").
+template <typename Scalar> struct AngleParams {
+  Vec3<Scalar> k_Theta = Vec3<Scalar>(Scalar(8), Scalar(8), Scalar(4));  ///< K_Theta [1/s]; not in [P]
+  bool command_rate_feedforward = true;  ///< include dTheta_c in u_theta
+};
+
+template <typename Scalar> struct AngleState {
+  Vec3<Scalar> euler_c_prev = Vec3<Scalar>::Zero();  ///< previous angle command [rad]
+  bool primed = false;                              ///< euler_c_prev holds a command
+};
+
+template <typename Scalar> struct RateParams {
+  Vec3<Scalar> a1 = Vec3<Scalar>::Constant(Scalar(0.1));   ///< a_1 [1/s], [P] Eq. (13), Table 2
+  Vec3<Scalar> a2 = Vec3<Scalar>::Constant(Scalar(0.01));  ///< a_2 [1/s^2], [P] Eq. (13), Table 2
+  Scalar k_e = Scalar(0);  ///< dd(e_W) ~ k_e d(e_W) [1/s], [P] Sec. 3.3; not given: 0 (READING item 12)
+  Vec3<Scalar> k_sigma = Vec3<Scalar>::Constant(Scalar(1));  ///< tau = k_sigma u_W, G_W = I^-1 diag(k_sigma), Table 2
+  /// delta_U, delta_L: bounds of the aerodynamic moment (as angular acceleration, [rad/s^2]) for D_W,
+  /// [P] Eq. (18). Not given in [P]: 0 (READING item 13).
+  Vec3<Scalar> delta_upper = Vec3<Scalar>::Zero();
+  Vec3<Scalar> delta_lower = Vec3<Scalar>::Zero();
+  /// k_s for SMC [N m], [P] Eq. (19). Not given in [P]: chosen (docs/paper-notes.md).
+  Vec3<Scalar> k_s_sign = Vec3<Scalar>::Constant(Scalar(0.01));
+  /// k_s for SAT [N m s^2/rad = kg m^2], [P] Eq. (20). Not given in [P]: half the inertia, so the
+  /// relative-degree-0 loop tau = k_s S (S contains -tau/I) has loop gain 1/2 in its linear zone.
+  Vec3<Scalar> k_s_saturation = Vec3<Scalar>(Scalar(1.25e-4), Scalar(1.25e-4), Scalar(1.869e-4));
+  /// Clamp of SAT, B_S = -D_S [N m], [P] Eq. (20), Table 2 (READING item 14: clip(k_s S, -B_S, B_S)).
+  Vec3<Scalar> saturation_bound = Vec3<Scalar>::Constant(Scalar(1.8));
+  /// Shunting filter on S for BSMC: A_S [1/s], B_S = -D_S [N m], [P] Eq. (8), (21), Table 2.
+  ShuntingParams<Scalar> sliding_filter =
+      ShuntingParams<Scalar>::symmetric(Vec3<Scalar>::Constant(Scalar(0.825)), Vec3<Scalar>::Constant(Scalar(1.8)));
+  /// DEVIATION: not in [P]. Slew limit on the rate command [rad/s^2], below the torque authority
+  /// (about 1700 rad/s^2 in roll/pitch, 320 in yaw with the default rotor limits). The literal surface
+  /// S = de + a1 e + a2 int e only drives de towards -a1 e: a rate step the rotors cannot deliver within one
+  /// step is never made up faster than a1 = 0.1 1/s allows. Limiting dw_c keeps the step deliverable.
+  Vec3<Scalar> max_command_accel_radps2 = Vec3<Scalar>(Scalar(200), Scalar(200), Scalar(50));
+};
+
+template <typename Scalar> struct RateState {
+  Vec3<Scalar> e_prev = Vec3<Scalar>::Zero();     ///< e_W at the previous step (zero: at rest before start)
+  Vec3<Scalar> w_c_prev = Vec3<Scalar>::Zero();   ///< w_c at the previous step
+  Vec3<Scalar> e_integral = Vec3<Scalar>::Zero(); ///< integral of e_W [rad]
+  ShuntingState<Scalar> sliding_filter;           ///< E_S
+};
+
+template <typename Scalar> struct RateOutput {
+  Vec3<Scalar> w_c_B = Vec3<Scalar>::Zero();    ///< rate command after the slew limit [rad/s]
+  Vec3<Scalar> e_W = Vec3<Scalar>::Zero();      ///< w_c - w_B [rad/s]
+  Vec3<Scalar> S = Vec3<Scalar>::Zero();        ///< sliding surface [rad/s^2], Eq. (13)
+  Vec3<Scalar> u_q = Vec3<Scalar>::Zero();      ///< equivalent control [N m / k_sigma], Eq. (17)
+  Vec3<Scalar> robust = Vec3<Scalar>::Zero();   ///< k_s sgn(S), clip(k_s S) or E_S
+  Vec3<Scalar> E_S = Vec3<Scalar>::Zero();      ///< shunting output on S (zero unless bsmc)
+  Vec3<Scalar> tau_B = Vec3<Scalar>::Zero();    ///< torque command k_sigma u_W [N m]
+};
+
+/// [P] Eq. (5) angle loop (see AngleParams): w_c = R_Theta^-1 (dTheta_c + K_Theta (Theta_c - Theta)), yaw
+/// errors wrapped. Inputs are checked by the caller (cascade_step).
+template <typename Scalar>
+Vec3<Scalar> angle_step(const AngleParams<Scalar>& prm, AngleState<Scalar>& st, const Vec3<Scalar>& euler_c,
+                        const Vec3<Scalar>& euler, Scalar dt_s) noexcept {
+  Vec3<Scalar> e = euler_c - euler;
+  e.z() = wrap_pi(e.z());
+  Vec3<Scalar> u_theta = prm.k_Theta.cwiseProduct(e);
+  if (prm.command_rate_feedforward && st.primed) {
+    Vec3<Scalar> d = euler_c - st.euler_c_prev;
+    d.z() = wrap_pi(d.z());
+    u_theta += d / dt_s;
+  }
+  st.euler_c_prev = euler_c;
+  st.primed = true;
+  return euler_rate_matrix_inverse(euler.x(), euler.y()) * u_theta;
+}
+
+/// One step of the sliding-mode rate loop, literally as [P] writes it:
+///   w_c slew-limited (RateParams::max_command_accel_radps2, a DEVIATION)
+///   e_W = w_c - w_B, de_W by backward difference, S = de_W + a1 e_W + a2 int e_W            Eq. (13)
+///   u_q = G_W^-1 ((k_e de_W + a2 e_W) / a1 + dw_c - I^-1 [G_a - w_B x I w_B] - D_W)          Eq. (17)
+///   D_W = (dU + dL)/2 - ((dU - dL)/2) sgn(S)                                                 Eq. (18)
+///   u_W = u_q + k_s sgn(S) | u_q + clip(k_s S, -B_S, B_S) | u_q + E_S                      Eq. (19)-(21)
+/// DEVIATION: Eq. (18) as printed swaps centre and half-width (READING item 13); Eq. (20)'s sat already
+/// contains k_s and its lower clamp -D_S = +B_S flips sign (item 14); G_a is taken as 0 in the controller
+/// (its rotor speeds are not measured). dw_c is a backward difference too. S contains de_W, in which the
+/// torque itself appears (relative degree 0, READING item 12): this loop needs a control step well below
+/// 2 I / B_S (~2.8e-4 s with Table 2) to stay smooth; see docs/paper-notes.md.
+template <typename Scalar>
+StepResult rate_step(RateLaw law, const RateParams<Scalar>& prm, const VehicleParams<Scalar>& model,
+                     RateState<Scalar>& st, const Vec3<Scalar>& w_c_B, const Vec3<Scalar>& w_B, Scalar dt_s,
+                     RateOutput<Scalar>& out) noexcept {
+  if (!valid_dt(dt_s)) return StepResult::invalid_dt;
+  if (!all_finite(w_c_B) || !all_finite(w_B)) return StepResult::invalid_input;
+  RateState<Scalar> next = st;
+  RateOutput<Scalar> o;
+  const Vec3<Scalar>& I = model.inertia_kgm2;
+  const Vec3<Scalar> max_change = prm.max_command_accel_radps2 * dt_s;
+  o.w_c_B = st.w_c_prev + (w_c_B - st.w_c_prev).cwiseMax(-max_change).cwiseMin(max_change);
+  o.e_W = o.w_c_B - w_B;
+  const Vec3<Scalar> de = (o.e_W - st.e_prev) / dt_s;
+  const Vec3<Scalar> dw_c = (o.w_c_B - st.w_c_prev) / dt_s;
+  next.e_integral = st.e_integral + o.e_W * dt_s;
+  next.e_prev = o.e_W;
+  next.w_c_prev = o.w_c_B;
+  // [P] Eq. (13)
+  o.S = de + prm.a1.cwiseProduct(o.e_W) + prm.a2.cwiseProduct(next.e_integral);
+  // [P] Eq. (18), corrected
+  const Vec3<Scalar> D_W = (prm.delta_upper + prm.delta_lower) / Scalar(2) -
+                           ((prm.delta_upper - prm.delta_lower) / Scalar(2)).cwiseProduct(sgn(o.S));
+  // [P] Eq. (17) with dd(e_W) = k_e de_W
+  const Vec3<Scalar> gyro_acc = (-w_B.cross(I.cwiseProduct(w_B))).cwiseQuotient(I);
+  const Vec3<Scalar> acc = (prm.k_e * de + prm.a2.cwiseProduct(o.e_W)).cwiseQuotient(prm.a1) + dw_c - gyro_acc - D_W;
+  o.u_q = I.cwiseProduct(acc).cwiseQuotient(prm.k_sigma);
+  switch (law) {
+    case RateLaw::sliding_mode_sign:  // [P] Eq. (19)
+      o.robust = prm.k_s_sign.cwiseProduct(sgn(o.S));
+      break;
+    case RateLaw::sliding_mode_saturation:  // [P] Eq. (20), READING item 14
+      o.robust = prm.k_s_saturation.cwiseProduct(o.S).cwiseMax(-prm.saturation_bound).cwiseMin(prm.saturation_bound);
+      break;
+    case RateLaw::bio_sliding_mode:  // [P] Eq. (8) on S, then Eq. (21)
+      if (shunting_step(prm.sliding_filter, next.sliding_filter, o.S, dt_s) != StepResult::ok)
+        return StepResult::invalid_input;
+      o.E_S = next.sliding_filter.E;
+      o.robust = o.E_S;
+      break;
+  }
+  // [P] Eq. (19)-(21), then tau = k_sigma u_W ([P] Eq. (5))
+  o.tau_B = prm.k_sigma.cwiseProduct(o.u_q + o.robust);
+  if (!all_finite(o.tau_B) || !all_finite(next.e_integral)) return StepResult::invalid_input;
+  st = next;
+  out = o;
+  return StepResult::ok;
+}
+
+}  // namespace bioquad

@@ -1,0 +1,146 @@
+#pragma once
+/// @file position_control.hpp
+/// Outer loop: conventional backstepping ([P] Eq. (10)) and bio-inspired backstepping ([P] Eq. (11)-(12)),
+/// and the map from commanded acceleration to thrust and tilt commands ([P] Eq. (5), G_V).
+
+#include <bioquad/reference.hpp>
+#include <bioquad/rotation.hpp>
+#include <bioquad/shunting.hpp>
+#include <bioquad/vehicle.hpp>
+
+namespace bioquad {
+
+enum class PositionLaw {
+  conventional_backstepping,  ///< "cb", [P] Eq. (10)
+  bio_backstepping,           ///< "bb", [P] Eq. (11)-(12)
+};
+
+/// How a commanded acceleration becomes thrust and roll/pitch commands.
+enum class TiltMapping {
+  exact,   ///< invert T R_WB e3 = m (a + g e3) exactly (READING item 9); default
+  linear,  ///< [P]'s G_V^-1 = diag(1/g, -1/g, m/k_t), small-angle, rotated by psi
+};
+
+template <typename Scalar> struct PositionParams {
+  Vec3<Scalar> k_P = Vec3<Scalar>(Scalar(1.48), Scalar(1.48), Scalar(1.2));  ///< k_P [1/s], [P] Eq. (10)-(11), Table 2
+  Vec3<Scalar> k_V = Vec3<Scalar>(Scalar(6), Scalar(6), Scalar(4.8));        ///< k_V [1/s], [P] Eq. (10)-(11), Table 2
+  /// Shunting filter on e_P: A_P [1/s], B_P = -D_P [m], [P] Eq. (8), (11), Table 2 (A_P sign: READING item 1)
+  ShuntingParams<Scalar> position_filter =
+      ShuntingParams<Scalar>::symmetric(Vec3<Scalar>::Constant(Scalar(0.4)), Vec3<Scalar>::Constant(Scalar(0.8)));
+  /// Shunting filter on e_V: A_V [1/s], B_V = -D_V [m/s], [P] Eq. (8), (11), Table 2
+  ShuntingParams<Scalar> velocity_filter =
+      ShuntingParams<Scalar>::symmetric(Vec3<Scalar>::Constant(Scalar(0.25)), Vec3<Scalar>::Constant(Scalar(1)));
+  Scalar k_t = Scalar(0.6);  ///< thrust gain, T_K = k_t u_v3, [P] Eq. (5), Table 2; cancels in T_K (READING item 15)
+  TiltMapping mapping = TiltMapping::exact;
+  /// DEVIATION: [P] only requires |phi|, |theta| < pi/2 (Sec. 2.1); we clamp the commanded tilt to keep
+  /// the Euler-angle model away from its singularity when backstepping commands tens of m/s^2.
+  Scalar max_tilt_rad = Scalar(1.0471975511965976);  // 60 deg
+  /// DEVIATION: rotors cannot pull down; the vertical specific force a_z + g is kept >= this [m/s^2].
+  Scalar min_vertical_accel_mps2 = Scalar(0.981);
+};
+
+template <typename Scalar> struct PositionState {
+  ShuntingState<Scalar> position_filter;  ///< E_P
+  ShuntingState<Scalar> velocity_filter;  ///< E_V
+};
+
+/// Thrust and attitude commands for the inner loop.
+template <typename Scalar> struct AttitudeTarget {
+  Vec3<Scalar> euler_c = Vec3<Scalar>::Zero();  ///< (phi_c, theta_c, psi_c) [rad]
+  Scalar thrust_N = Scalar(0);                  ///< T_K [N]
+  bool tilt_limited = false;
+};
+
+template <typename Scalar> struct PositionOutput {
+  Vec3<Scalar> e_P = Vec3<Scalar>::Zero();    ///< P_d - P [m]
+  Vec3<Scalar> v_c_W = Vec3<Scalar>::Zero();  ///< velocity command u_p = V_d [m/s] (READING item 10)
+  Vec3<Scalar> e_V = Vec3<Scalar>::Zero();    ///< V_d - V [m/s]
+  Vec3<Scalar> a_c_W = Vec3<Scalar>::Zero();  ///< commanded acceleration [m/s^2]
+  Vec3<Scalar> E_P = Vec3<Scalar>::Zero();    ///< shunting output on e_P (zero for cb)
+  Vec3<Scalar> E_V = Vec3<Scalar>::Zero();    ///< shunting output on e_V (zero for cb)
+  AttitudeTarget<Scalar> target;
+};
+
+/// [P] Eq. (5)/(10)-(11): u_V = G_V^-1 [a_c + G], G_V = diag(g, -g, k_t/m). x is driven by pitch and y by
+/// minus roll (READING item 9: [P]'s text swaps u_v1 and u_v2). DEVIATION: the horizontal command is first
+/// rotated into the yaw frame (needed for psi != 0), and `exact` inverts the thrust direction without the
+/// small-angle approximation; both reduce to G_V^-1 for small angles and psi = 0.
+template <typename Scalar>
+AttitudeTarget<Scalar> acceleration_to_attitude(const PositionParams<Scalar>& prm, const VehicleParams<Scalar>& model,
+                                                const Vec3<Scalar>& a_c_W, Scalar psi_c) noexcept {
+  using std::cos;
+  using std::sin;
+  const Scalar g = model.gravity_mps2;
+  Vec3<Scalar> f = a_c_W + Vec3<Scalar>(0, 0, g);  // specific thrust the rotors must supply [m/s^2]
+  AttitudeTarget<Scalar> t;
+  if (f.z() < prm.min_vertical_accel_mps2) f.z() = prm.min_vertical_accel_mps2;
+  const Scalar cp = cos(psi_c), sp = sin(psi_c);
+  Scalar bx = cp * f.x() + sp * f.y();   // horizontal command in the yaw frame
+  Scalar by = -sp * f.x() + cp * f.y();
+  t.euler_c.z() = psi_c;
+  if (prm.mapping == TiltMapping::exact) {
+    const Scalar horiz = std::sqrt(bx * bx + by * by), horiz_max = f.z() * std::tan(prm.max_tilt_rad);
+    if (horiz > horiz_max) {
+      bx *= horiz_max / horiz;
+      by *= horiz_max / horiz;
+      t.tilt_limited = true;
+    }
+    const Scalar theta = std::atan2(bx, f.z());
+    t.euler_c.y() = theta;
+    t.euler_c.x() = std::atan2(-by * cos(theta), f.z());
+    t.thrust_N = model.mass_kg * std::sqrt(bx * bx + by * by + f.z() * f.z());
+  } else {
+    // [P] Eq. (11): u_v1 = theta_c = a_x / g, u_v2 = phi_c = -a_y / g, T_K = k_t u_v3 = m (a_z + g)
+    Scalar theta = bx / g, phi = -by / g;
+    const Scalar lim = prm.max_tilt_rad;
+    t.tilt_limited = std::abs(theta) > lim || std::abs(phi) > lim;
+    theta = theta > lim ? lim : (theta < -lim ? -lim : theta);
+    phi = phi > lim ? lim : (phi < -lim ? -lim : phi);
+    t.euler_c.y() = theta;
+    t.euler_c.x() = phi;
+    const Scalar u_v3 = model.mass_kg / prm.k_t * f.z();
+    t.thrust_N = prm.k_t * u_v3;
+  }
+  return t;
+}
+
+/// One step of the outer loop. Conventional backstepping, [P] Eq. (10):
+///   u_p = dP_d + k_P e_P,  e_V = u_p - V,  a_c = ddP_d + k_V e_V.
+/// Bio-inspired backstepping, [P] Eq. (11)-(12): e_P and e_V pass through shunting filters first,
+///   u_p = dP_d + k_P E_P,  e_V = u_p - V,  a_c = ddP_d + k_V E_V,  |k_P E_P| < k_P B_P, |k_V E_V| < k_V B_V.
+/// The filters are stepped exactly over dt_s with their input held, and their updated value is used.
+template <typename Scalar>
+StepResult position_step(PositionLaw law, const PositionParams<Scalar>& prm, const VehicleParams<Scalar>& model,
+                         PositionState<Scalar>& st, const ReferenceSample<Scalar>& ref, const Vec3<Scalar>& p_W,
+                         const Vec3<Scalar>& v_W, Scalar dt_s, PositionOutput<Scalar>& out) noexcept {
+  if (!valid_dt(dt_s)) return StepResult::invalid_dt;
+  if (!ref.finite() || !all_finite(p_W) || !all_finite(v_W)) return StepResult::invalid_input;
+  PositionOutput<Scalar> o;
+  PositionState<Scalar> next = st;
+  o.e_P = ref.p_W - p_W;
+  if (law == PositionLaw::conventional_backstepping) {
+    // [P] Eq. (10)
+    o.v_c_W = ref.v_W + prm.k_P.cwiseProduct(o.e_P);
+    o.e_V = o.v_c_W - v_W;
+    o.a_c_W = ref.a_W + prm.k_V.cwiseProduct(o.e_V);
+  } else {
+    // [P] Eq. (8) on e_P, then Eq. (11)
+    if (shunting_step(prm.position_filter, next.position_filter, o.e_P, dt_s) != StepResult::ok)
+      return StepResult::invalid_input;
+    o.E_P = next.position_filter.E;
+    o.v_c_W = ref.v_W + prm.k_P.cwiseProduct(o.E_P);
+    o.e_V = o.v_c_W - v_W;
+    if (shunting_step(prm.velocity_filter, next.velocity_filter, o.e_V, dt_s) != StepResult::ok)
+      return StepResult::invalid_input;
+    o.E_V = next.velocity_filter.E;
+    o.a_c_W = ref.a_W + prm.k_V.cwiseProduct(o.E_V);
+  }
+  o.target = acceleration_to_attitude(prm, model, o.a_c_W, ref.psi);
+  if (!all_finite(o.a_c_W) || !all_finite(o.target.euler_c) || !std::isfinite(o.target.thrust_N))
+    return StepResult::invalid_input;
+  st = next;
+  out = o;
+  return StepResult::ok;
+}
+
+}  // namespace bioquad

@@ -1,0 +1,27 @@
+#pragma once
+/// @file presets.hpp
+/// Named parameter sets. `paper`: [P] Table 1 and Table 2 with the errata of docs/paper-notes.md applied.
+
+#include <bioquad/cascade.hpp>
+
+namespace bioquad {
+
+template <typename Scalar> struct Preset {
+  const char* name;
+  VehicleParams<Scalar> vehicle;        ///< the plant
+  ControllerParams<Scalar> controller;  ///< the controller, with its own model of the plant
+  Scalar control_rate_hz;               ///< rate the rate loop was designed for
+};
+
+/// [P] Table 1 (vehicle) and Table 2 (controller). The struct defaults of VehicleParams, PositionParams,
+/// AngleParams and RateParams *are* the paper values (with A_P, A_V, A_S read as positive decay rates,
+/// D = -B, k_sigma = 1); the values [P] does not give (rotor limits, K_Theta, k_s, tilt limit) are marked
+/// DEVIATION where they are declared. The control rate is not in [P] either: the literal rate loop needs
+/// a step well under 2 I_xx / B_S = 2.8e-4 s (READING item 12), so 10 kHz.
+template <typename Scalar> Preset<Scalar> paper_preset() noexcept {
+  Preset<Scalar> p{"paper", VehicleParams<Scalar>{}, ControllerParams<Scalar>{}, Scalar(10000)};
+  p.controller.model = p.vehicle;
+  return p;
+}
+
+}  // namespace bioquad

@@ -1,0 +1,70 @@
+#pragma once
+/// @file shunting.hpp
+/// The shunting model of neural dynamics, [P] Eq. (7)-(8), as a bounded filter on three channels.
+
+#include <bioquad/types.hpp>
+
+namespace bioquad {
+
+/// [P] Eq. (8) parameters. D is the *signed* lower bound (READING item 2): the output lives in (D, B).
+template <typename Scalar> struct ShuntingParams {
+  Vec3<Scalar> A = Vec3<Scalar>::Constant(Scalar(1));   ///< passive decay rate A_i [1/s], > 0 (READING item 1)
+  Vec3<Scalar> B = Vec3<Scalar>::Constant(Scalar(1));   ///< upper bound B_i [unit of E]
+  Vec3<Scalar> D = Vec3<Scalar>::Constant(Scalar(-1));  ///< signed lower bound D_i = -B_i in [P]
+
+  /// Symmetric filter, the only form [P] uses (|B_i| = |D_i|, Sec. 3.1).
+  static ShuntingParams symmetric(const Vec3<Scalar>& A, const Vec3<Scalar>& B) noexcept { return {A, B, -B}; }
+};
+
+template <typename Scalar> struct ShuntingState {
+  Vec3<Scalar> E = Vec3<Scalar>::Zero();  ///< neural activity E_i; [P] starts it at 0 (READING item 2)
+};
+
+/// [P] Eq. (8): dE/dt = -A E + (B - E) f(e) - (E - D) g(e), f = max(e, 0), g = max(-e, 0).
+template <typename Scalar>
+Vec3<Scalar> shunting_derivative(const ShuntingParams<Scalar>& prm, const NoDeduce<Vec3<Scalar>>& E,
+                                 const NoDeduce<Vec3<Scalar>>& e) noexcept {
+  const Vec3<Scalar> f = e.cwiseMax(Scalar(0));
+  const Vec3<Scalar> g = (-e).cwiseMax(Scalar(0));
+  return (-prm.A.cwiseProduct(E) + (prm.B - E).cwiseProduct(f) - (E - prm.D).cwiseProduct(g)).eval();
+}
+
+/// [P] Eq. (8), integrated exactly over dt_s with e held constant. With e held, Eq. (8) is linear in E:
+///   dE/dt = -lambda E + r,  lambda = A + |e|,  r = B f(e) + D g(e),
+/// so E(t + h) = E + (r - lambda E) (1 - exp(-lambda h)) / lambda. For lambda > 0 this is a convex
+/// combination of E and E_inf = r / lambda, both inside [D, B], so the output is bounded for every h
+/// (forward Euler is not: it overshoots once h lambda > 1 and diverges past 2).
+/// Rejects a non-finite e or a bad dt (state untouched).
+template <typename Scalar>
+StepResult shunting_step(const ShuntingParams<Scalar>& prm, ShuntingState<Scalar>& st,
+                         const NoDeduce<Vec3<Scalar>>& e, NoDeduce<Scalar> dt_s) noexcept {
+  if (!valid_dt(dt_s)) return StepResult::invalid_dt;
+  if (!all_finite(e)) return StepResult::invalid_input;
+  Vec3<Scalar> next;
+  for (int i = 0; i < 3; ++i) {
+    const Scalar f = e[i] > Scalar(0) ? e[i] : Scalar(0);
+    const Scalar g = e[i] < Scalar(0) ? -e[i] : Scalar(0);
+    const Scalar lambda = prm.A[i] + f + g;
+    const Scalar r = prm.B[i] * f + prm.D[i] * g;
+    const Scalar x = lambda * dt_s;
+    // (1 - exp(-x)) / lambda, with its limit dt_s as lambda -> 0; -expm1 keeps full precision for small x.
+    const Scalar phi = std::abs(x) > Constants<Scalar>::epsilon() ? -std::expm1(-x) / lambda : dt_s;
+    Scalar E = st.E[i] + (r - lambda * st.E[i]) * phi;
+    // Rounding can land a hair outside for |e| >> A; the exact solution cannot (only when A > 0).
+    if (prm.A[i] > Scalar(0)) E = E > prm.B[i] ? prm.B[i] : (E < prm.D[i] ? prm.D[i] : E);
+    next[i] = E;
+  }
+  if (!all_finite(next)) return StepResult::invalid_input;
+  st.E = next;
+  return StepResult::ok;
+}
+
+/// Equilibrium of Eq. (8) for a constant input: E_inf = (B f + D g) / (A + |e|) (= B e / (A + |e|) for D = -B).
+template <typename Scalar>
+Vec3<Scalar> shunting_equilibrium(const ShuntingParams<Scalar>& prm, const NoDeduce<Vec3<Scalar>>& e) noexcept {
+  const Vec3<Scalar> f = e.cwiseMax(Scalar(0));
+  const Vec3<Scalar> g = (-e).cwiseMax(Scalar(0));
+  return (prm.B.cwiseProduct(f) + prm.D.cwiseProduct(g)).cwiseQuotient(prm.A + f + g);
+}
+
+}  // namespace bioquad

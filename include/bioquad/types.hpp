@@ -1,0 +1,72 @@
+#pragma once
+/// @file types.hpp
+/// Fixed-size Eigen aliases, precision-dependent constants and the result code of every step function.
+///
+/// Conventions, stated once for the whole library (see docs/paper-notes.md, "Frames"):
+///  - World frame W: inertial, z **up** ([P] Eq. (1) with READING item 4), gravity is -g e3.
+///  - Body frame B: x forward, y left, z up (thrust along +z_B), origin at the centre of mass.
+///  - Attitude: ZYX Euler angles (phi roll, theta pitch, psi yaw), R_WB = Rz(psi) Ry(theta) Rx(phi), [P] Eq. (2).
+///  - Angular velocity w_B = [p q r] is expressed in B; Euler rates = R_Theta(phi, theta) w_B, [P] Eq. (3).
+///  - Rotors ([P] Eq. (4)): 1 rear-left (-x,+y), 2 rear-right (-x,-y), 3 front-right (+x,-y),
+///    4 front-left (+x,+y); rotors 1 and 3 spin clockwise seen from above (their drag gives +z_B torque),
+///    2 and 4 counter-clockwise.
+///  - Units: SI and radians everywhere; time steps are `dt_s`.
+///  - Names carry the frame: p_W, v_W, w_B, tau_B, R_WB.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>  // cross()
+#include <cmath>
+#include <limits>
+
+namespace bioquad {
+
+template <typename Scalar> using Vec3 = Eigen::Matrix<Scalar, 3, 1>;
+template <typename Scalar> using Vec4 = Eigen::Matrix<Scalar, 4, 1>;
+template <typename Scalar> using Mat3 = Eigen::Matrix<Scalar, 3, 3>;
+template <typename Scalar> using Mat4 = Eigen::Matrix<Scalar, 4, 4>;
+
+/// Blocks template deduction on an argument, so Eigen expressions (e.g. Vec3::Zero()) can be passed where
+/// the Scalar is already fixed by another argument.
+template <typename T> struct Identity { using type = T; };
+template <typename T> using NoDeduce = typename Identity<T>::type;
+
+/// Precision-dependent tolerances (Sophus-style specialisation).
+template <typename Scalar> struct Constants;
+template <> struct Constants<double> {
+  static constexpr double epsilon() noexcept { return 1e-12; }
+  /// |cos(theta)| below this is treated as the Euler-angle singularity.
+  static constexpr double singularity_cos() noexcept { return 1e-6; }
+};
+template <> struct Constants<float> {
+  static constexpr float epsilon() noexcept { return 1e-6f; }
+  static constexpr float singularity_cos() noexcept { return 1e-3f; }
+};
+
+template <typename Scalar> constexpr Scalar pi() noexcept { return Scalar(3.14159265358979323846); }
+
+/// Outcome of every step function. Anything but `ok` leaves the caller's state exactly as it was.
+enum class StepResult {
+  ok,
+  invalid_dt,     ///< dt_s is zero, negative or non-finite
+  invalid_input,  ///< a measurement, reference or input is NaN or Inf
+};
+
+template <typename Derived> bool all_finite(const Eigen::MatrixBase<Derived>& m) noexcept {
+  return m.allFinite();
+}
+template <typename Scalar> bool valid_dt(Scalar dt_s) noexcept { return std::isfinite(dt_s) && dt_s > Scalar(0); }
+
+/// Sign with sgn(0) = 0, element-wise; [P] Eq. (18)-(19).
+template <typename Scalar> Vec3<Scalar> sgn(const Vec3<Scalar>& v) noexcept {
+  return v.unaryExpr([](Scalar x) { return Scalar((Scalar(0) < x) - (x < Scalar(0))); });
+}
+
+/// Wrap an angle to (-pi, pi].
+template <typename Scalar> Scalar wrap_pi(Scalar a) noexcept {
+  const Scalar two_pi = Scalar(2) * pi<Scalar>();
+  a = std::fmod(a + pi<Scalar>(), two_pi);
+  if (a <= Scalar(0)) a += two_pi;
+  return a - pi<Scalar>();
+}
+
+}  // namespace bioquad

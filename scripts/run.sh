@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Build bioquad (release preset), run the disturbed-hover scenario and plot it.
+# Extra arguments are passed to bioquad_sim.
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+bash scripts/setup.sh
+cmake --preset release
+cmake --build --preset release
+build/release/apps/bioquad_sim --scenario disturbed --out run.csv \
+  --summary run.summary.json "$@"
+python3 scripts/plot.py run.csv --out figures

@@ -1,0 +1,23 @@
+find_package(GTest 1.10 REQUIRED)
+include(GoogleTest)
+
+# One executable per area; every test case registered with ctest.
+function(bioquad_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE bioquad::bioquad bioquad_warnings GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+bioquad_add_test(test_shunting test_shunting.cpp)
+
+# The installed package and add_subdirectory() both work for an outside project.
+add_test(NAME install_consumer
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+                 -DGENERATOR=${CMAKE_GENERATOR} -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/consumer_test.cmake)
+
+# The example flies its step and checks its own result.
+if(TARGET bioquad_example_hover)
+  add_test(NAME example_hover COMMAND bioquad_example_hover)
+endif()
