@@ -10,6 +10,15 @@ function(bioquad_add_test name)
 endfunction()
 
 bioquad_add_test(test_shunting test_shunting.cpp)
+bioquad_add_test(test_controllers test_controllers.cpp)
+bioquad_add_test(test_no_heap test_no_heap.cpp)
+target_link_options(test_no_heap PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
+
+# The firmware configuration: float, no exceptions, no RTTI, EIGEN_NO_MALLOC; runs a full cascade step.
+add_executable(test_firmware_config firmware/firmware_config.cpp)
+target_link_libraries(test_firmware_config PRIVATE bioquad::bioquad bioquad_warnings)
+target_compile_options(test_firmware_config PRIVATE -fno-exceptions -fno-rtti)
+add_test(NAME firmware_config COMMAND test_firmware_config)
 
 # The installed package and add_subdirectory() both work for an outside project.
 add_test(NAME install_consumer

@@ -1,0 +1,221 @@
+// The position laws ([P] Eq. (10)-(12)), the angle loop, the rate laws ([P] Eq. (13)-(21)) and their
+// cascade: all-zero case, input rejection, the bio variants' bounds, and closed-loop convergence.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "closed_loop.hpp"
+
+namespace {
+
+using namespace bioquad;
+
+template <typename Scalar> class ControllerTest : public ::testing::Test {
+ protected:
+  Preset<Scalar> preset = paper_preset<Scalar>();
+  Scalar dt() const { return Scalar(1) / preset.control_rate_hz; }
+  static Scalar tol() { return std::is_same_v<Scalar, float> ? Scalar(1e-4) : Scalar(1e-10); }
+};
+using Scalars = ::testing::Types<float, double>;
+TYPED_TEST_SUITE(ControllerTest, Scalars);
+
+template <typename Scalar> ReferenceSample<Scalar> reference_at_origin() { return {}; }
+
+TYPED_TEST(ControllerTest, AllZeroCaseHoversEveryPair) {
+  using S = TypeParam;
+  // GIVEN the vehicle at rest at the reference WHEN any pair steps THEN it commands hover exactly.
+  const S hover = this->preset.vehicle.hover_rotor_speed();
+  for (const auto& named : controller_kinds) {
+    Controller<S> ctl(named.kind, this->preset.controller);
+    for (int k = 0; k < 10; ++k) ASSERT_EQ(ctl.update(reference_at_origin<S>(), PlantState<S>{}, this->dt()), StepResult::ok);
+    const auto& o = ctl.output();
+    EXPECT_NEAR(o.command.thrust_N, this->preset.vehicle.mass_kg * this->preset.vehicle.gravity_mps2, this->tol()) << named.name;
+    EXPECT_LT(o.command.tau_B.cwiseAbs().maxCoeff(), this->tol()) << named.name;
+    EXPECT_LT(o.position.v_c_W.cwiseAbs().maxCoeff(), this->tol()) << named.name;
+    EXPECT_LT(o.position.E_P.cwiseAbs().maxCoeff() + o.position.E_V.cwiseAbs().maxCoeff() + o.rate.E_S.cwiseAbs().maxCoeff(),
+              this->tol()) << named.name;
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(o.mixer.rotor_speed_radps[i], hover, hover * this->tol() * 10) << named.name;
+    EXPECT_FALSE(o.mixer.saturation.any()) << named.name;
+  }
+}
+
+TYPED_TEST(ControllerTest, RejectsNonFiniteInputsAndBadDtLeavingStateUnchanged) {
+  using S = TypeParam;
+  const S nan = std::numeric_limits<S>::quiet_NaN(), inf = std::numeric_limits<S>::infinity();
+  Helix<S> helix;
+  PlantState<S> x;
+  x.p_W = {S(0), S(0), S(-8)};
+  for (const auto& named : controller_kinds) {
+    Controller<S> ctl(named.kind, this->preset.controller);
+    // GIVEN a controller with non-trivial state (filters, integrals, difference memory)
+    for (int k = 0; k < 50; ++k) ASSERT_EQ(ctl.update(helix.sample(S(k) * this->dt()), x, this->dt()), StepResult::ok);
+    const auto state_before = ctl.state();
+    const auto out_before = ctl.output();
+    // WHEN fed a NaN or Inf anywhere, or a bad dt
+    for (int field = 0; field < 12; ++field) {
+      for (S bad : {nan, inf, -inf}) {
+        typename PlantState<S>::Packed p = x.pack();
+        p[field] = bad;
+        EXPECT_EQ(ctl.update(helix.sample(S(0)), PlantState<S>::unpack(p), this->dt()), StepResult::invalid_input);
+      }
+    }
+    ReferenceSample<S> bad_ref = helix.sample(S(0));
+    bad_ref.a_W.y() = nan;
+    EXPECT_EQ(ctl.update(bad_ref, x, this->dt()), StepResult::invalid_input);
+    bad_ref = helix.sample(S(0));
+    bad_ref.psi = inf;
+    EXPECT_EQ(ctl.update(bad_ref, x, this->dt()), StepResult::invalid_input);
+    for (S dt : {S(0), S(-1e-3), nan, inf}) EXPECT_EQ(ctl.update(helix.sample(S(0)), x, dt), StepResult::invalid_dt);
+    // THEN state and output are bit-identical to before
+    const auto& st = ctl.state();
+    EXPECT_EQ(st.position.position_filter.E, state_before.position.position_filter.E) << named.name;
+    EXPECT_EQ(st.position.velocity_filter.E, state_before.position.velocity_filter.E) << named.name;
+    EXPECT_EQ(st.angle.euler_c_prev, state_before.angle.euler_c_prev) << named.name;
+    EXPECT_EQ(st.rate.e_prev, state_before.rate.e_prev) << named.name;
+    EXPECT_EQ(st.rate.w_c_prev, state_before.rate.w_c_prev) << named.name;
+    EXPECT_EQ(st.rate.e_integral, state_before.rate.e_integral) << named.name;
+    EXPECT_EQ(st.rate.sliding_filter.E, state_before.rate.sliding_filter.E) << named.name;
+    EXPECT_EQ(ctl.output().mixer.rotor_speed_radps, out_before.mixer.rotor_speed_radps) << named.name;
+  }
+}
+
+TYPED_TEST(ControllerTest, BioLawsStayInsideTheirBoundsForWildInputs) {
+  using S = TypeParam;
+  // [P] Eq. (12): |k_P E_P| < k_P B_P and |k_V E_V| < k_V B_V; and |E_S| < B_S, for any errors and any dt.
+  std::mt19937 rng(4242);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), logdt(-5.0, 0.0);
+  const auto& pp = this->preset.controller.position;
+  const auto& rp = this->preset.controller.rate;
+  PositionState<S> pst;
+  RateState<S> rst;
+  for (int k = 0; k < 5000; ++k) {
+    ReferenceSample<S> ref;
+    PlantState<S> x;
+    for (int i = 0; i < 3; ++i) {
+      ref.p_W[i] = S(500 * u(rng));
+      ref.v_W[i] = S(50 * u(rng));
+      x.v_W[i] = S(50 * u(rng));
+      x.w_B[i] = S(100 * u(rng));
+    }
+    const S dt = S(std::pow(10.0, logdt(rng)));
+    PositionOutput<S> po;
+    ASSERT_EQ(position_step(PositionLaw::bio_backstepping, pp, this->preset.controller.model, pst, ref, x.p_W, x.v_W, dt, po),
+              StepResult::ok);
+    for (int i = 0; i < 3; ++i) {
+      ASSERT_LE(std::abs(pp.k_P[i] * po.E_P[i]), pp.k_P[i] * pp.position_filter.B[i]);
+      ASSERT_LE(std::abs(pp.k_V[i] * po.E_V[i]), pp.k_V[i] * pp.velocity_filter.B[i]);
+      // hence the velocity command stays within k_P B_P of the reference velocity
+      ASSERT_LE(std::abs(po.v_c_W[i] - ref.v_W[i]), pp.k_P[i] * pp.position_filter.B[i] * (S(1) + S(1e-5)));
+    }
+    ASSERT_LE(po.target.euler_c.template head<2>().cwiseAbs().maxCoeff(), pp.max_tilt_rad + S(1e-5));
+    RateOutput<S> ro;
+    const Vec3<S> w_c = Vec3<S>(S(100 * u(rng)), S(100 * u(rng)), S(100 * u(rng)));
+    ASSERT_EQ(rate_step(RateLaw::bio_sliding_mode, rp, this->preset.controller.model, rst, w_c, x.w_B, dt, ro), StepResult::ok);
+    for (int i = 0; i < 3; ++i) ASSERT_LE(std::abs(ro.E_S[i]), rp.sliding_filter.B[i]);
+  }
+}
+
+TYPED_TEST(ControllerTest, ConventionalBacksteppingJumpsAndBioBacksteppingDoesNot) {
+  using S = TypeParam;
+  // [P] Sec. 4.1 / READING item 16: 8 m from the helix start, CB asks ~12 m/s at once, BB ~k_P dt B_P.
+  Helix<S> helix;
+  PlantState<S> x;
+  x.p_W = {S(0), S(0), S(-8)};
+  PositionState<S> st;
+  PositionOutput<S> cb, bb;
+  const auto& prm = this->preset.controller.position;
+  ASSERT_EQ(position_step(PositionLaw::conventional_backstepping, prm, this->preset.controller.model, st, helix.sample(S(0)),
+                          x.p_W, x.v_W, this->dt(), cb), StepResult::ok);
+  ASSERT_EQ(position_step(PositionLaw::bio_backstepping, prm, this->preset.controller.model, st, helix.sample(S(0)), x.p_W,
+                          x.v_W, this->dt(), bb), StepResult::ok);
+  EXPECT_NEAR((cb.v_c_W - helix.sample(S(0)).v_W).norm(), S(1.48 * 8), S(1e-3));
+  EXPECT_GT(cb.a_c_W.norm(), S(60));
+  EXPECT_LT((bb.v_c_W - helix.sample(S(0)).v_W).norm(), S(0.01));
+}
+
+TYPED_TEST(ControllerTest, EveryPairConvergesToAHoverStep) {
+  using S = TypeParam;
+  // GIVEN a 1 m step in each axis from rest WHEN each pair flies 20 s on the plant THEN it settles on it.
+  Hover<S> target;
+  target.p_W = {S(1), S(-1), S(1)};
+  for (const auto& named : controller_kinds) {
+    const auto r = test::run_closed_loop<S>(named.kind, this->preset, target, PlantState<S>{}, S(20), this->preset.control_rate_hz,
+                                            S(15), [](S) { return Vec3<S>::Zero(); });
+    ASSERT_TRUE(r.finite) << named.name;
+    EXPECT_LT(r.final_error_m, S(0.05)) << named.name;
+    EXPECT_LT(r.max_tilt_rad, S(0.6)) << named.name;
+    EXPECT_LT(r.final_state.w_B.norm(), S(0.05)) << named.name;
+  }
+}
+
+TEST(ClosedLoop, EveryPairTracksThePaperHelix) {
+  // [P] Sec. 4.1 at the paper preset's 10 kHz: from [0, 0, -8] at rest, 60 s.
+  const auto preset = paper_preset<double>();
+  Helix<double> helix;
+  PlantState<double> x0;
+  x0.p_W = {0, 0, -8};
+  for (const auto& named : controller_kinds) {
+    const auto r = test::run_closed_loop<double>(named.kind, preset, helix, x0, 60.0, preset.control_rate_hz, 30.0,
+                                                 [](double) { return Vec3<double>::Zero(); });
+    ASSERT_TRUE(r.finite) << named.name;
+    EXPECT_LT(r.rms_error_after_m, 0.02) << named.name;
+    EXPECT_LT(r.final_error_m, 0.01) << named.name;
+    EXPECT_LT(r.max_tilt_rad, preset.controller.position.max_tilt_rad + 0.05) << named.name;
+  }
+}
+
+TEST(ClosedLoop, SignSlidingModeChattersAndTheOthersDoNot) {
+  // [P] Sec. 4.1, Fig. 6: torque total variation per second, BB position loop, 10 s of the helix.
+  const auto preset = paper_preset<double>();
+  Helix<double> helix;
+  PlantState<double> x0;
+  x0.p_W = {0, 0, -8};
+  auto tv = [&](RateLaw law) {
+    return test::run_closed_loop<double>({PositionLaw::bio_backstepping, law}, preset, helix, x0, 10.0, preset.control_rate_hz,
+                                         0.0, [](double) { return Vec3<double>::Zero(); }).torque_total_variation / 10.0;
+  };
+  const double smc = tv(RateLaw::sliding_mode_sign), sat = tv(RateLaw::sliding_mode_saturation),
+               bsmc = tv(RateLaw::bio_sliding_mode);
+  EXPECT_GT(smc, 100.0 * sat);
+  EXPECT_GT(smc, 100.0 * bsmc);
+}
+
+TEST(ControllerNames, AreStableAndRoundTrip) {
+  const char* expected[] = {"cb-smc", "cb-sat", "cb-bsmc", "bb-smc", "bb-sat", "bb-bsmc"};
+  ASSERT_EQ(std::size(controller_kinds), std::size(expected));
+  for (const char* name : expected) {
+    ControllerKind k;
+    ASSERT_TRUE(parse_controller_kind(name, k)) << name;
+    EXPECT_STREQ(controller_name(k), name);
+  }
+  ControllerKind k{PositionLaw::conventional_backstepping, RateLaw::sliding_mode_sign};
+  EXPECT_FALSE(parse_controller_kind("bb-pid", k));
+  EXPECT_FALSE(parse_controller_kind(nullptr, k));
+  EXPECT_TRUE((k == ControllerKind{PositionLaw::conventional_backstepping, RateLaw::sliding_mode_sign}));
+}
+
+TYPED_TEST(ControllerTest, ExactTiltMappingReducesToThePapersGvInverseForSmallAngles) {
+  using S = TypeParam;
+  // READING item 9: theta_c = a_x / g and phi_c = -a_y / g for small commands at psi = 0, both maps.
+  auto prm = this->preset.controller.position;
+  const auto& model = this->preset.controller.model;
+  const Vec3<S> a(S(0.05), S(-0.03), S(0.02));
+  const auto exact = acceleration_to_attitude(prm, model, a, S(0));
+  prm.mapping = TiltMapping::linear;
+  const auto lin = acceleration_to_attitude(prm, model, a, S(0));
+  const S g = model.gravity_mps2;
+  EXPECT_NEAR(lin.euler_c.y(), a.x() / g, S(1e-6));
+  EXPECT_NEAR(lin.euler_c.x(), -a.y() / g, S(1e-6));
+  EXPECT_NEAR(exact.euler_c.y(), lin.euler_c.y(), S(1e-4));
+  EXPECT_NEAR(exact.euler_c.x(), lin.euler_c.x(), S(1e-4));
+  EXPECT_NEAR(exact.thrust_N, model.mass_kg * (a.z() + g), S(1e-3));
+  // The exact map makes the thrust vector equal m (a + g e3) at any yaw.
+  for (S psi : {S(0), S(0.7), S(-2.5)}) {
+    const Vec3<S> big(S(3), S(-2), S(1));
+    const auto t = acceleration_to_attitude(this->preset.controller.position, model, big, psi);
+    const Vec3<S> f = t.thrust_N * thrust_axis_W(Euler<S>{t.euler_c.x(), t.euler_c.y(), psi});
+    EXPECT_TRUE(f.isApprox(model.mass_kg * (big + Vec3<S>(0, 0, g)), S(1e-4))) << psi;
+  }
+}
+
+}  // namespace
