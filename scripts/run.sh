@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Build bioquad (release preset), run the disturbed-hover scenario and plot it.
+# Build bioquad (release preset), run the disturbed helix scenario of [P] Sec. 4.2 and plot it.
 # Extra arguments are passed to bioquad_sim.
 set -euo pipefail
 
