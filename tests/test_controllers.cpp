@@ -219,3 +219,31 @@ TYPED_TEST(ControllerTest, ExactTiltMappingReducesToThePapersGvInverseForSmallAn
 }
 
 }  // namespace
+
+namespace {
+
+TEST(ClosedLoop, LiteralBioSlidingModeIsStableOnlyBelowTwoInertiaOverBs) {
+  // READING item 12 / paper-notes C11: small-signal E_S(k+1) ~ E_S(k) (1 - h B_S / I), so the literal
+  // loop needs h < 2 I_xx / B_S = 2.8e-4 s. GIVEN a 1 m hover step WHEN flown at 5 kHz (h = 2e-4) and at
+  // 2 kHz (h = 5e-4) THEN the first settles with smooth torque and the second does not.
+  using namespace bioquad;
+  const auto preset = paper_preset<double>();
+  const double bound_s = 2 * preset.controller.model.inertia_kgm2.x() / preset.controller.rate.sliding_filter.B.x();
+  ASSERT_GT(1.0 / 5000, bound_s * 0.5);
+  ASSERT_LT(1.0 / 5000, bound_s);
+  ASSERT_GT(1.0 / 2000, bound_s);
+  Hover<double> target;
+  target.p_W = {1, -1, 1};
+  auto fly = [&](double rate_hz) {
+    return test::run_closed_loop<double>({PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode}, preset, target,
+                                         PlantState<double>{}, 10.0, rate_hz, 5.0, [](double) { return Vec3<double>::Zero(); });
+  };
+  const auto stable = fly(5000), unstable = fly(2000);
+  ASSERT_TRUE(stable.finite);
+  EXPECT_LT(stable.final_error_m, 0.2);
+  EXPECT_LT(stable.torque_total_variation / 10.0, 1.0);
+  EXPECT_TRUE(!unstable.finite || unstable.final_error_m > 1.0 || unstable.torque_total_variation / 10.0 > 100.0)
+      << "final error " << unstable.final_error_m << " m, torque TV " << unstable.torque_total_variation / 10.0 << " N m/s";
+}
+
+}  // namespace
