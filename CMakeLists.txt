@@ -12,6 +12,7 @@ option(BIOQUAD_BUILD_SIM      "Build the CVODE simulator and apps"         ${bio
 option(BIOQUAD_BUILD_EXAMPLES "Build the examples"                         ${bioquad_IS_TOP})
 option(BIOQUAD_INSTALL        "Generate install rules and package config"  ${bioquad_IS_TOP})
 option(BIOQUAD_WERROR         "Treat warnings as errors in bioquad's own targets" ${bioquad_IS_TOP})
+option(BIOQUAD_BUILD_FIRMWARE_TESTS "Build and run the Cortex-M4F firmware under QEMU in ctest (needs arm-none-eabi, qemu-system-arm)" ${bioquad_IS_TOP})
 
 if(bioquad_IS_TOP AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   message(STATUS "bioquad: no build type given, defaulting to Release")

@@ -10,6 +10,7 @@ PACKAGES=(
   build-essential cmake ninja-build
   libeigen3-dev libsundials-dev libgtest-dev libcli11-dev
   libbenchmark-dev libtomlplusplus-dev
+  gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi qemu-system-arm
   python3 python3-pip
 )
 

@@ -30,3 +30,8 @@ add_test(NAME install_consumer
 if(TARGET bioquad_example_hover)
   add_test(NAME example_hover COMMAND bioquad_example_hover)
 endif()
+
+# The firmware on a Cortex-M4F under QEMU: build, float-vs-double replay, cost per step (docs/firmware.md).
+if(BIOQUAD_BUILD_FIRMWARE_TESTS)
+  add_subdirectory(firmware_qemu)
+endif()
