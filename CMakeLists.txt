@@ -82,7 +82,7 @@ endif()
 # ---------------------------------------------------------------------------
 # Sub-projects
 # ---------------------------------------------------------------------------
-if(BIOQUAD_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/CMakeLists.txt)
+if(BIOQUAD_BUILD_SIM)
   add_subdirectory(src/sim)
   add_subdirectory(apps)
 endif()

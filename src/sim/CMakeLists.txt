@@ -1,0 +1,28 @@
+# bioquad_simcore: the CVODE hybrid simulator, scenarios, CSV and summary writers. The only bioquad code
+# that allocates; firmware users of the header-only library never need it (or SUNDIALS).
+
+find_package(SUNDIALS 6 CONFIG QUIET COMPONENTS cvode nvecserial)
+if(NOT SUNDIALS_FOUND)
+  # No CMake package config (e.g. a distribution that ships only the libraries): find them directly.
+  find_path(SUNDIALS_INCLUDE_DIR cvode/cvode.h REQUIRED)
+  foreach(component cvode nvecserial)
+    find_library(SUNDIALS_${component}_LIBRARY sundials_${component} REQUIRED)
+    add_library(SUNDIALS::${component} UNKNOWN IMPORTED)
+    set_target_properties(SUNDIALS::${component} PROPERTIES
+      IMPORTED_LOCATION ${SUNDIALS_${component}_LIBRARY}
+      INTERFACE_INCLUDE_DIRECTORIES ${SUNDIALS_INCLUDE_DIR})
+  endforeach()
+endif()
+
+add_library(bioquad_simcore STATIC
+  csv.cpp
+  metrics.cpp
+  output.cpp
+  scenario.cpp
+  simulator.cpp
+  summary.cpp)
+target_include_directories(bioquad_simcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(bioquad_simcore PUBLIC cxx_std_17)
+target_link_libraries(bioquad_simcore
+  PUBLIC bioquad::bioquad
+  PRIVATE bioquad_warnings SUNDIALS::cvode SUNDIALS::nvecserial)

@@ -1,0 +1,94 @@
+#pragma once
+/// @file simulator.hpp
+/// The hybrid simulator: CVODE integrates the continuous plant ([P] Eq. (1)-(4), bioquad::derivative) while
+/// the cascade runs at a fixed control rate; rotor speeds are held between control samples (zero-order
+/// hold) and the disturbance is held between its breakpoints. Every SUNDIALS object is created once, in
+/// the constructor; a run allocates nothing per step.
+
+#include <bioquad/sim/scenario.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace bioquad::sim {
+
+/// What the simulator knows at control sample k, t_k = k / control_rate_hz. The commands in `control`
+/// are applied over [t_k, t_k+1); `dv_W` is the disturbance at t_k.
+struct Sample {
+  long long k;
+  double t_s;
+  const ReferenceSample<double>& reference;
+  const PlantState<double>& state;
+  const CascadeOutput<double>& control;
+  const Vec3<double>& dv_W;
+};
+
+/// Receives every control sample (CSV writer, metrics, progress). Returning false stops the run.
+class SampleObserver {
+ public:
+  virtual bool on_sample(const Sample& s) = 0;
+
+ protected:
+  SampleObserver() = default;
+  SampleObserver(const SampleObserver&) = default;
+  SampleObserver& operator=(const SampleObserver&) = default;
+  ~SampleObserver() = default;
+};
+
+/// Forwards each sample to several observers in order; stops at the first that asks to stop.
+class ObserverList final : public SampleObserver {
+ public:
+  void add(SampleObserver& o) { observers_.push_back(&o); }
+  bool on_sample(const Sample& s) override {
+    for (SampleObserver* o : observers_)
+      if (!o->on_sample(s)) return false;
+    return true;
+  }
+
+ private:
+  std::vector<SampleObserver*> observers_;
+};
+
+/// CVODE counters summed over every integration segment (CVodeReInit resets them).
+struct SolverStats {
+  long long segments = 0;           ///< CVode calls: one per control period, plus one per breakpoint inside one
+  long long steps = 0;              ///< CVodeGetNumSteps
+  long long rhs_evals = 0;          ///< CVodeGetNumRhsEvals + CVodeGetNumLinRhsEvals (difference-quotient Jacobians)
+  long long err_test_fails = 0;     ///< CVodeGetNumErrTestFails
+  long long nonlin_conv_fails = 0;  ///< CVodeGetNumNonlinSolvConvFails
+  long long jac_evals = 0;          ///< CVodeGetNumJacEvals (BDF only)
+};
+
+enum class RunStatus {
+  complete,  ///< every sample up to duration_s was delivered
+  fault,     ///< CVODE failed, the state left the model's domain, or the controller rejected it
+  stopped,   ///< an observer asked to stop
+};
+const char* status_name(RunStatus s) noexcept;
+
+struct RunResult {
+  RunStatus status = RunStatus::complete;
+  double t_end_s = 0;  ///< time of the last sample delivered to the observer
+  std::string fault;   ///< what went wrong (fault only)
+  SolverStats stats;
+  double wall_s = 0;   ///< wall-clock time of run()
+};
+
+class Simulator {
+ public:
+  /// The scenario must pass validate().
+  explicit Simulator(const Scenario& scenario);
+  ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  /// Runs the scenario from its initial state, delivering samples k = 0 .. control_steps() in order.
+  RunResult run(SampleObserver& observer);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace bioquad::sim

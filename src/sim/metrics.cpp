@@ -1,0 +1,106 @@
+#include <bioquad/sim/metrics.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace bioquad::sim {
+
+MetricsConfig metrics_config(const Scenario& s) noexcept {
+  MetricsConfig c;
+  c.control_period_s = 1.0 / s.control_rate_hz;
+  c.rotor_speed_min_radps = s.controller.model.rotor_speed_min_radps;
+  c.rotor_speed_max_radps = s.controller.model.rotor_speed_max_radps;
+  c.drag_coeff = s.vehicle.drag_coeff;
+  c.v_initial_W = s.initial_state.v_W;
+  return c;
+}
+
+MetricsAccumulator::MetricsAccumulator(const MetricsConfig& config) noexcept
+    : config_(config), v_c_prev_(config.v_initial_W) {}
+
+MetricsAccumulator::Held MetricsAccumulator::held_cost(const Sample& s) const noexcept {
+  const Vec4<double>& w = s.control.mixer.rotor_speed_radps;
+  const double tol = config_.rotor_limit_tolerance_radps;
+  Held h;
+  h.torque_sq = s.control.command.tau_B.squaredNorm();
+  h.thrust_sq = s.control.command.thrust_N * s.control.command.thrust_N;
+  h.rotor_power_W = config_.drag_coeff * w.array().cube().sum();
+  h.at_limit = s.control.mixer.saturation.any() || (w.array() <= config_.rotor_speed_min_radps + tol).any() ||
+               (w.array() >= config_.rotor_speed_max_radps - tol).any();
+  return h;
+}
+
+void MetricsAccumulator::add_torque_increment(const Vec3<double>& tau_B) noexcept {
+  const Vec3<double> d = tau_B - tau_prev_;
+  torque_variation_Nm_ += d.cwiseAbs().sum();
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(d[i]) <= config_.torque_deadband_Nm) continue;
+    const double sign = d[i] > 0 ? 1.0 : -1.0;
+    if (sign == -last_increment_sign_[i]) ++torque_reversals_;
+    last_increment_sign_[i] = sign;
+  }
+}
+
+bool MetricsAccumulator::on_sample(const Sample& s) {
+  const double e = (s.reference.p_W - s.state.p_W).norm();
+  const Vec3<double>& v_c = s.control.position.v_c_W;
+  const Vec3<double>& tau = s.control.command.tau_B;
+  const bool first = m_.samples == 0;
+  if (first) t_first_s_ = s.t_s;
+  t_last_s_ = s.t_s;
+  ++m_.samples;
+
+  // Position error
+  sum_sq_error_ += e * e;
+  m_.max_position_error_m = std::max(m_.max_position_error_m, e);
+  if (s.t_s >= config_.transient_s) {
+    sum_sq_error_after_ += e * e;
+    ++samples_after_;
+    m_.max_position_error_after_transient_m = std::max(m_.max_position_error_after_transient_m.value_or(0), e);
+  }
+  if (e <= config_.settle_radius_m) {
+    if (!m_.first_within_radius_s) m_.first_within_radius_s = s.t_s;
+    if (!m_.settled_within_radius_s) m_.settled_within_radius_s = s.t_s;
+  } else {
+    m_.settled_within_radius_s.reset();
+  }
+
+  // Velocity command and attitude
+  m_.peak_velocity_command_mps = std::max(m_.peak_velocity_command_mps, v_c.norm());
+  m_.peak_velocity_command_error_mps = std::max(m_.peak_velocity_command_error_mps, (v_c - s.reference.v_W).norm());
+  m_.max_velocity_command_jump_mps = std::max(m_.max_velocity_command_jump_mps, (v_c - v_c_prev_).norm());
+  v_c_prev_ = v_c;
+  const double cos_tilt = std::cos(s.state.euler.x()) * std::cos(s.state.euler.y());
+  m_.peak_tilt_rad = std::max(m_.peak_tilt_rad, std::acos(std::clamp(cos_tilt, -1.0, 1.0)));
+
+  // Torque chattering: increments between consecutive samples
+  if (!first) add_torque_increment(tau);
+  tau_prev_ = tau;
+
+  // Costs of the commands held over the interval just flown
+  if (!first) {
+    const double dt = config_.control_period_s;
+    m_.torque_effort_N2m2s += held_.torque_sq * dt;
+    m_.thrust_effort_N2s += held_.thrust_sq * dt;
+    rotor_energy_J_ += held_.rotor_power_W * dt;
+    if (held_.at_limit) m_.time_at_rotor_limits_s += dt;
+  }
+  held_ = held_cost(s);
+  return true;
+}
+
+Metrics MetricsAccumulator::result() const noexcept {
+  Metrics m = m_;
+  m.duration_s = t_last_s_ - t_first_s_;
+  if (m.samples > 0) m.rms_position_error_m = std::sqrt(sum_sq_error_ / double(m.samples));
+  if (samples_after_ > 0)
+    m.rms_position_error_after_transient_m = std::sqrt(sum_sq_error_after_ / double(samples_after_));
+  if (m.duration_s > 0) {
+    m.torque_total_variation_Nmps = torque_variation_Nm_ / m.duration_s;
+    m.torque_reversals_per_s = double(torque_reversals_) / m.duration_s;
+    m.mean_rotor_power_W = rotor_energy_J_ / m.duration_s;
+  }
+  return m;
+}
+
+}  // namespace bioquad::sim
