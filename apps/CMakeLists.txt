@@ -1,0 +1,8 @@
+find_package(CLI11 2 CONFIG REQUIRED)
+
+add_executable(bioquad_sim bioquad_sim.cpp)
+target_link_libraries(bioquad_sim PRIVATE bioquad_simcore bioquad_warnings CLI11::CLI11)
+
+# Measures the integrator choice recorded in docs/simulator.md (not part of the product).
+add_executable(bioquad_cvode_bench bioquad_cvode_bench.cpp)
+target_link_libraries(bioquad_cvode_bench PRIVATE bioquad_simcore bioquad_warnings CLI11::CLI11)
