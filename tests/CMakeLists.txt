@@ -31,6 +31,10 @@ if(TARGET bioquad_example_hover)
   add_test(NAME example_hover COMMAND bioquad_example_hover)
 endif()
 
+if(BIOQUAD_BUILD_SIM)
+  add_subdirectory(sim)
+endif()
+
 # The firmware on a Cortex-M4F under QEMU: build, float-vs-double replay, cost per step (docs/firmware.md).
 if(BIOQUAD_BUILD_FIRMWARE_TESTS)
   add_subdirectory(firmware_qemu)

@@ -1,0 +1,49 @@
+# Simulator tests: GoogleTest for the core and the executable, Python for the CLI and the plots.
+# Whole suite: well under a minute on two cores (runs are shortened with --duration).
+
+bioquad_add_test(test_sim
+  test_end_to_end.cpp
+  test_metrics.cpp
+  test_output.cpp
+  test_simulator.cpp)
+target_link_libraries(test_sim PRIVATE bioquad_simcore)
+target_compile_definitions(test_sim PRIVATE BIOQUAD_SIM_EXE="$<TARGET_FILE:bioquad_sim>")
+add_dependencies(test_sim bioquad_sim)
+
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+
+# Bad input, success, standard output, the summary JSON and Ctrl-C, through the executable.
+add_test(NAME sim_cli COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py $<TARGET_FILE:bioquad_sim>)
+
+# scripts/plot.py renders simulator output: each scenario, and two controllers overlaid. The CSVs come
+# from fixture tests, so the plots run after (and only after) the simulator produced them.
+set(sim_csv_dir ${CMAKE_CURRENT_BINARY_DIR}/csv)
+file(MAKE_DIRECTORY ${sim_csv_dir})
+foreach(run undisturbed:bb-bsmc disturbed:bb-bsmc disturbed:cb-bsmc)
+  string(REPLACE ":" ";" parts ${run})
+  list(GET parts 0 scenario)
+  list(GET parts 1 controller)
+  set(name ${scenario}_${controller})
+  add_test(NAME sim_csv_${name}
+           COMMAND bioquad_sim --scenario ${scenario} --controller ${controller} --duration 2 --quiet
+                   --out ${sim_csv_dir}/${name}.csv)
+  set_tests_properties(sim_csv_${name} PROPERTIES FIXTURES_SETUP sim_csv_${name})
+endforeach()
+foreach(plot undisturbed_bb-bsmc disturbed_bb-bsmc)
+  add_test(NAME plot_${plot}
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/plot.py ${sim_csv_dir}/${plot}.csv
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/figures/${plot})
+  set_tests_properties(plot_${plot} PROPERTIES FIXTURES_REQUIRED sim_csv_${plot})
+endforeach()
+add_test(NAME plot_disturbed_overlay
+         COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/plot.py
+                 ${sim_csv_dir}/disturbed_bb-bsmc.csv ${sim_csv_dir}/disturbed_cb-bsmc.csv
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/figures/disturbed_overlay)
+set_tests_properties(plot_disturbed_overlay PROPERTIES
+                     FIXTURES_REQUIRED "sim_csv_disturbed_bb-bsmc;sim_csv_disturbed_cb-bsmc")
+
+# plot.py's own tests on synthetic CSVs.
+add_test(NAME plot_script COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/python/test_plot.py)
+
+# The measurement tool behind docs/simulator.md still runs (a tiny sweep).
+add_test(NAME sim_cvode_bench_smoke COMMAND bioquad_cvode_bench --duration 0.01)

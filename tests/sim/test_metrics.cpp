@@ -1,0 +1,123 @@
+// Summary metrics on a synthetic trajectory whose answers are worked out by hand (docs/simulator.md,
+// "Summary metrics").
+#include <gtest/gtest.h>
+
+#include <bioquad/sim/metrics.hpp>
+
+#include <cmath>
+
+namespace {
+
+using bioquad::Vec3;
+using namespace bioquad::sim;
+
+constexpr double dt = 0.1;   // control period [s]
+constexpr long long n = 300;  // samples k = 0 .. 300, t = 0 .. 30 s
+
+/// The synthetic run: reference at rest at the origin, the vehicle displaced along x.
+struct SyntheticRun {
+  bioquad::ReferenceSample<double> ref;
+  bioquad::PlantState<double> x;
+  bioquad::CascadeOutput<double> u;
+  Vec3<double> dv = Vec3<double>::Zero();
+
+  void set(long long k) {
+    // |e| = 1 m until t = 10 s, then 0.05 m, except 0.2 m at t = 25 s.
+    x.p_W = {k < 100 ? 1.0 : (k == 250 ? 0.2 : 0.05), 0, 0};
+    // Reference velocity 1 m/s along x; the command starts at 3 m/s, then follows it.
+    ref.v_W = {1, 0, 0};
+    u.position.v_c_W = {k == 0 ? 3.0 : 1.0, 0, 0};
+    // Roll 0.1 rad at t = 5 s, pitch 0.2 rad at t = 6 s.
+    x.euler = {k == 50 ? 0.1 : 0.0, k == 60 ? 0.2 : 0.0, 0};
+    // tau_x alternates +-0.01 N m for k < 10, then 0; tau_y chatters at 1e-12 N m (below the deadband).
+    const double alternating = (k % 2 == 0) ? 1.0 : -1.0;
+    u.command.tau_B = {k < 10 ? 0.01 * alternating : 0.0, 1e-12 * alternating, 0};
+    u.command.thrust_N = 2;
+    // Rotors at 400 rad/s; rotor 1 at its 700 rad/s limit for k in [200, 210) and at the last sample
+    // (whose interval lies outside the run); the mixer reports saturation at k = 290.
+    u.mixer.rotor_speed_radps = {(k >= 200 && k < 210) || k == n ? 700.0 : 400.0, 400, 400, 400};
+    u.mixer.saturation.thrust = k == 290;
+  }
+};
+
+MetricsConfig config() {
+  MetricsConfig c;
+  c.control_period_s = dt;
+  c.rotor_speed_min_radps = 0;
+  c.rotor_speed_max_radps = 700;
+  c.drag_coeff = 1e-7;
+  return c;
+}
+
+Metrics run_synthetic() {
+  MetricsAccumulator acc(config());
+  SyntheticRun run;
+  for (long long k = 0; k <= n; ++k) {
+    run.set(k);
+    EXPECT_TRUE(acc.on_sample({k, double(k) / 10, run.ref, run.x, run.u, run.dv}));
+  }
+  return acc.result();
+}
+
+TEST(SimMetrics, PositionErrorAndSettling) {
+  // GIVEN the synthetic run WHEN accumulated THEN the error statistics are the hand-computed ones.
+  const Metrics m = run_synthetic();
+  EXPECT_EQ(m.samples, 301);
+  EXPECT_DOUBLE_EQ(m.duration_s, 30);
+  // 100 samples at 1 m, one at 0.2 m, 200 at 0.05 m.
+  EXPECT_NEAR(m.rms_position_error_m, std::sqrt((100 * 1.0 + 0.04 + 200 * 0.0025) / 301), 1e-14);
+  EXPECT_DOUBLE_EQ(m.max_position_error_m, 1.0);
+  // t >= 20 s: samples 200 .. 300, one of them at 0.2 m.
+  ASSERT_TRUE(m.rms_position_error_after_transient_m && m.max_position_error_after_transient_m);
+  EXPECT_NEAR(*m.rms_position_error_after_transient_m, std::sqrt((100 * 0.0025 + 0.04) / 101), 1e-14);
+  EXPECT_DOUBLE_EQ(*m.max_position_error_after_transient_m, 0.2);
+  // First inside 0.1 m at t = 10 s; leaves it at 25 s, inside for good from the next sample.
+  ASSERT_TRUE(m.first_within_radius_s && m.settled_within_radius_s);
+  EXPECT_DOUBLE_EQ(*m.first_within_radius_s, 10.0);
+  EXPECT_DOUBLE_EQ(*m.settled_within_radius_s, 251.0 / 10);
+}
+
+TEST(SimMetrics, VelocityCommandAndTilt) {
+  const Metrics m = run_synthetic();
+  EXPECT_DOUBLE_EQ(m.peak_velocity_command_mps, 3);
+  EXPECT_DOUBLE_EQ(m.peak_velocity_command_error_mps, 2);
+  // The first command jumps from the initial velocity (0) to 3 m/s.
+  EXPECT_DOUBLE_EQ(m.max_velocity_command_jump_mps, 3);
+  EXPECT_NEAR(m.peak_tilt_rad, 0.2, 1e-12);  // acos(cos 0 cos 0.2)
+}
+
+TEST(SimMetrics, TorqueChattering) {
+  const Metrics m = run_synthetic();
+  // tau_x: nine increments of 0.02 with alternating signs (k = 1..9), then +0.01 at k = 10: 9 reversals.
+  // tau_y: 300 increments of 2e-12, counted in the variation but below the reversal deadband.
+  EXPECT_NEAR(m.torque_total_variation_Nmps, (9 * 0.02 + 0.01 + 300 * 2e-12) / 30, 1e-15);
+  EXPECT_DOUBLE_EQ(m.torque_reversals_per_s, 9.0 / 30);
+}
+
+TEST(SimMetrics, EffortPowerAndRotorLimits) {
+  const Metrics m = run_synthetic();
+  // Integrals over the 300 intervals [t_k, t_k+1), k = 0 .. 299; the last sample's commands are not flown.
+  EXPECT_NEAR(m.thrust_effort_N2s, 300 * dt * 4, 1e-9);
+  EXPECT_NEAR(m.torque_effort_N2m2s, 10 * 1e-4 * dt + 300 * 1e-24 * dt, 1e-18);
+  const double base_W = 1e-7 * 4 * std::pow(400.0, 3), limit_W = 1e-7 * (3 * std::pow(400.0, 3) + std::pow(700.0, 3));
+  EXPECT_NEAR(m.mean_rotor_power_W, (290 * base_W + 10 * limit_W) * dt / 30, 1e-9);
+  // Ten intervals with rotor 1 at its limit, one with the mixer saturated.
+  EXPECT_NEAR(m.time_at_rotor_limits_s, 11 * dt, 1e-12);
+}
+
+TEST(SimMetrics, ShortRunHasNoAfterTransientValues) {
+  // GIVEN a run that ends before the 20 s transient THEN those metrics are absent, not zero.
+  MetricsAccumulator acc(config());
+  SyntheticRun run;
+  for (long long k = 0; k <= 50; ++k) {
+    run.set(k);
+    acc.on_sample({k, double(k) / 10, run.ref, run.x, run.u, run.dv});
+  }
+  const Metrics m = acc.result();
+  EXPECT_FALSE(m.rms_position_error_after_transient_m);
+  EXPECT_FALSE(m.max_position_error_after_transient_m);
+  EXPECT_FALSE(m.first_within_radius_s);
+  EXPECT_FALSE(m.settled_within_radius_s);
+}
+
+}  // namespace

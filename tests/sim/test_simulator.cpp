@@ -1,0 +1,207 @@
+// The simulator core: control grid, zero-order hold across disturbance breakpoints, faults, CVODE
+// statistics, and no memory growth while running.
+#include <gtest/gtest.h>
+
+#include <bioquad/sim/csv.hpp>
+#include <bioquad/sim/metrics.hpp>
+#include <bioquad/sim/simulator.hpp>
+
+#include <fcntl.h>
+#include <malloc.h>
+#include <unistd.h>
+
+namespace {
+
+using bioquad::PlantInput;
+using bioquad::PlantState;
+using bioquad::Vec3;
+using bioquad::Vec4;
+using namespace bioquad::sim;
+
+struct Recorded {
+  long long k;
+  double t_s;
+  PlantState<double> state;
+  Vec4<double> rotor_speed_radps;
+  Vec3<double> dv_W;
+};
+
+class Recorder final : public SampleObserver {
+ public:
+  bool on_sample(const Sample& s) override {
+    samples.push_back({s.k, s.t_s, s.state, s.control.mixer.rotor_speed_radps, s.dv_W});
+    return true;
+  }
+  std::vector<Recorded> samples;
+};
+
+Scenario short_disturbed(double duration_s) {
+  Scenario s = *builtin_scenario("disturbed");
+  s.duration_s = duration_s;
+  return s;
+}
+
+/// Integrates [t0, t1) with bioquad::rk4_step in n substeps, input held.
+PlantState<double> rk4(const Scenario& s, PlantState<double> x, const PlantInput<double>& u, double t0, double t1,
+                       int n) {
+  const auto mixer = bioquad::Mixer<double>::make(s.vehicle);
+  for (int i = 0; i < n; ++i) x = bioquad::rk4_step(s.vehicle, mixer, x, u, (t1 - t0) / n);
+  return x;
+}
+
+void expect_close(const PlantState<double>& expected, const PlantState<double>& got, double rel, double abs,
+                  long long k) {
+  const auto e = expected.pack(), g = got.pack();
+  for (int i = 0; i < e.size(); ++i)
+    EXPECT_NEAR(g[i], e[i], abs + rel * std::abs(e[i])) << "state " << i << " at k = " << k;
+}
+
+TEST(SimCore, SamplesLandExactlyOnTheControlGrid) {
+  // GIVEN 0.05 s at 10 kHz THEN samples k = 0 .. 500 arrive in order at t = k / 10000 exactly.
+  const Scenario s = short_disturbed(0.05);
+  Recorder rec;
+  const RunResult r = Simulator(s).run(rec);
+  ASSERT_EQ(r.status, RunStatus::complete) << r.fault;
+  ASSERT_EQ(rec.samples.size(), 501u);
+  for (std::size_t k = 0; k < rec.samples.size(); ++k) {
+    EXPECT_EQ(rec.samples[k].k, (long long)k);
+    EXPECT_EQ(rec.samples[k].t_s, double(k) / 10000);
+  }
+  EXPECT_EQ(r.t_end_s, 0.05);
+  EXPECT_EQ(r.stats.segments, 500);
+}
+
+TEST(SimCore, DisturbanceBreakpointInsideAPeriodSplitsTheHold) {
+  // GIVEN a 1 N disturbance step at t = 0.25 ms, inside control period [0.2, 0.3) ms
+  Scenario s = short_disturbed(0.001);
+  s.disturbance.steps = {{0.25e-3, {1.0, -1.0, 0.5}}};
+  Recorder rec;
+  const RunResult r = Simulator(s).run(rec);
+  ASSERT_EQ(r.status, RunStatus::complete) << r.fault;
+  // THEN CVODE stops at the breakpoint too (one extra segment)
+  EXPECT_EQ(r.stats.segments, 11);
+  EXPECT_EQ(rec.samples[2].dv_W, Vec3<double>::Zero());
+  EXPECT_EQ(rec.samples[3].dv_W, s.disturbance.steps[0].dv_W);
+  // AND an independent RK4 with the rotor speeds held and dv switched at 0.25 ms reproduces every state.
+  for (std::size_t k = 0; k + 1 < rec.samples.size(); ++k) {
+    const Recorded& a = rec.samples[k];
+    const double t1 = rec.samples[k + 1].t_s;
+    PlantInput<double> u;
+    u.rotor_speed_radps = a.rotor_speed_radps;
+    PlantState<double> x = a.state;
+    for (double t = a.t_s; t < t1;) {
+      const double t_next = std::min(t1, s.disturbance.next_breakpoint_after(t));
+      u.dv_W = s.disturbance.at(t);
+      x = rk4(s, x, u, t, t_next, 8);
+      t = t_next;
+    }
+    expect_close(rec.samples[k + 1].state, x, 1e-6, 1e-8, long(k));
+  }
+  // AND holding the pre-step dv over the whole period would not (the test can see the split).
+  PlantInput<double> u;
+  u.rotor_speed_radps = rec.samples[2].rotor_speed_radps;
+  const PlantState<double> unsplit = rk4(s, rec.samples[2].state, u, 0.2e-3, 0.3e-3, 8);
+  EXPECT_GT((unsplit.v_W - rec.samples[3].state.v_W).norm(), 1e-4);
+}
+
+TEST(SimCore, BdfAndAdamsAgree) {
+  // GIVEN the same 0.2 s run with each method THEN the trajectories agree and BDF reports its Jacobians.
+  Scenario s = short_disturbed(0.2);
+  Recorder adams, bdf;
+  s.method = Method::adams;
+  const RunResult ra = Simulator(s).run(adams);
+  s.method = Method::bdf;
+  const RunResult rb = Simulator(s).run(bdf);
+  ASSERT_EQ(ra.status, RunStatus::complete);
+  ASSERT_EQ(rb.status, RunStatus::complete);
+  EXPECT_EQ(ra.stats.jac_evals, 0);
+  EXPECT_GT(rb.stats.jac_evals, 0);
+  for (const SolverStats& st : {ra.stats, rb.stats}) {
+    EXPECT_GE(st.steps, st.segments);
+    EXPECT_GT(st.rhs_evals, st.steps);
+  }
+  EXPECT_LT((adams.samples.back().state.p_W - bdf.samples.back().state.p_W).norm(), 1e-6);
+}
+
+TEST(SimCore, RunsAreRepeatable) {
+  const Scenario s = short_disturbed(0.05);
+  Simulator sim(s);
+  Recorder a, b;
+  sim.run(a);
+  sim.run(b);
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  EXPECT_EQ(a.samples.back().state.pack(), b.samples.back().state.pack());
+}
+
+TEST(SimCore, CvodeFailureEndsTheRunWithItsFlagName) {
+  // GIVEN tolerances below what double precision can deliver (the CLI refuses them; the core reports)
+  Scenario s = short_disturbed(0.01);
+  s.rtol = s.atol = 1e-300;
+  ASSERT_FALSE(validate(s));
+  Recorder rec;
+  const RunResult r = Simulator(s).run(rec);
+  // THEN the run ends at the first sample as a fault naming the time and CVODE's flag
+  EXPECT_EQ(r.status, RunStatus::fault);
+  EXPECT_EQ(rec.samples.size(), 1u);
+  EXPECT_EQ(r.t_end_s, 0);
+  EXPECT_NE(r.fault.find("at t = 0 s: CV_TOO_MUCH_ACC"), std::string::npos) << r.fault;
+  EXPECT_EQ(r.fault.find('\n'), std::string::npos) << r.fault;
+}
+
+TEST(SimCore, ControllerRejectionEndsTheRun) {
+  // GIVEN conventional backstepping asked to climb 1e300 m: its thrust command overflows
+  Scenario s = short_disturbed(0.01);
+  s.kind = {bioquad::PositionLaw::conventional_backstepping, bioquad::RateLaw::bio_sliding_mode};
+  bioquad::Hover<double> far;
+  far.p_W = {0, 0, 1e300};
+  s.reference = far;
+  ASSERT_FALSE(validate(s));
+  Recorder rec;
+  const RunResult r = Simulator(s).run(rec);
+  // THEN nothing is delivered for that sample and the fault says why
+  EXPECT_EQ(r.status, RunStatus::fault);
+  EXPECT_TRUE(rec.samples.empty());
+  EXPECT_NE(r.fault.find("controller rejected"), std::string::npos) << r.fault;
+}
+
+TEST(SimCore, AnObserverCanStopTheRun) {
+  struct StopAt final : SampleObserver {
+    bool on_sample(const Sample& s) override { return s.k < 10; }
+  } stop;
+  const RunResult r = Simulator(short_disturbed(0.05)).run(stop);
+  EXPECT_EQ(r.status, RunStatus::stopped);
+  EXPECT_EQ(r.t_end_s, 10.0 / 10000);
+}
+
+TEST(SimCore, MemoryDoesNotGrowWhileRunning) {
+  // GIVEN the CSV writer (every control sample, to /dev/null) and the metrics on a 0.5 s run
+  // THEN the heap in use after the first 100 samples equals the heap in use at the last sample.
+  Scenario s = short_disturbed(0.5);
+  s.log_rate_hz = s.control_rate_hz;
+  const int fd = ::open("/dev/null", O_WRONLY);
+  ASSERT_GE(fd, 0);
+  BufferedWriter out(fd);
+  CsvWriter csv(out, s);
+  MetricsAccumulator metrics(metrics_config(s));
+  struct HeapProbe final : SampleObserver {
+    long long last_k;
+    std::size_t at_100 = 0, at_end = 0;
+    bool on_sample(const Sample& smp) override {
+      if (smp.k == 100) at_100 = mallinfo2().uordblks;
+      if (smp.k == last_k) at_end = mallinfo2().uordblks;
+      return true;
+    }
+  } probe;
+  probe.last_k = control_steps(s);
+  ObserverList all;
+  all.add(csv);
+  all.add(metrics);
+  all.add(probe);
+  Simulator sim(s);
+  ASSERT_EQ(sim.run(all).status, RunStatus::complete);
+  ::close(fd);
+  EXPECT_GT(probe.at_100, 0u);
+  EXPECT_EQ(probe.at_end, probe.at_100);
+}
+
+}  // namespace
