@@ -5,7 +5,8 @@
 #   firmware_qemu_run  QEMU mps2-an386, -icount shift=0: float replay of every pair, cost per step
 #   firmware_compare   float (firmware) against double (host), bounded
 #   firmware_cost      prints instructions per step, flash, RAM, stack, against the targets
-# scripts/setup.sh installs the toolchain and QEMU. Without them the tests are registered DISABLED.
+# scripts/setup.sh installs the toolchain and QEMU. Without them the tests are registered DISABLED
+# (firmware_cost also needs python3, standard library only).
 
 # Host tools (double): built with the rest of the suite.
 foreach(tool record compare)
@@ -27,13 +28,13 @@ foreach(tool BIOQUAD_ARM_GXX BIOQUAD_ARM_NM BIOQUAD_ARM_SIZE BIOQUAD_ARM_OBJDUMP
     list(APPEND missing ${tool})
   endif()
 endforeach()
-if(NOT Python3_Interpreter_FOUND)
-  list(APPEND missing python3)
-endif()
 if(missing)
   message(STATUS "bioquad: firmware tests DISABLED, not found: ${missing} "
                  "(scripts/setup.sh installs gcc-arm-none-eabi, libnewlib-arm-none-eabi, "
                  "libstdc++-arm-none-eabi-newlib, qemu-system-arm)")
+endif()
+if(NOT Python3_Interpreter_FOUND)
+  message(STATUS "bioquad: firmware_cost DISABLED, python3 not found")
 endif()
 
 set(work ${CMAKE_CURRENT_BINARY_DIR})
@@ -76,4 +77,6 @@ set_tests_properties(firmware_compare PROPERTIES FIXTURES_REQUIRED "bioquad_fw_i
 set_tests_properties(firmware_cost PROPERTIES FIXTURES_REQUIRED "bioquad_fw_build;bioquad_fw_run" TIMEOUT 60)
 if(missing)
   set_tests_properties(firmware_build firmware_qemu_run firmware_compare firmware_cost PROPERTIES DISABLED TRUE)
+elseif(NOT Python3_Interpreter_FOUND)
+  set_tests_properties(firmware_cost PROPERTIES DISABLED TRUE)
 endif()
