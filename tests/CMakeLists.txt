@@ -10,6 +10,8 @@ function(bioquad_add_test name)
 endfunction()
 
 bioquad_add_test(test_shunting test_shunting.cpp)
+bioquad_add_test(test_plant test_plant.cpp)
+bioquad_add_test(test_mixer test_mixer.cpp)
 bioquad_add_test(test_controllers test_controllers.cpp)
 bioquad_add_test(test_no_heap test_no_heap.cpp)
 target_link_options(test_no_heap PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
