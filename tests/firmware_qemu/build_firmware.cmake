@@ -13,8 +13,23 @@ foreach(var SOURCE_DIR BINARY_DIR GENERATOR EIGEN3_DIR NM)
   endif()
 endforeach()
 
+# Flags come from the toolchain file only at the first configure (CMake caches them), so a changed
+# toolchain file means a fresh build directory; otherwise the build is incremental.
+set(toolchain "${SOURCE_DIR}/cmake/toolchains/arm-none-eabi-cortex-m4f.cmake")
+file(SHA256 "${toolchain}" toolchain_hash)
+set(stamp "${BINARY_DIR}/toolchain.sha256")
+if(EXISTS "${stamp}")
+  file(READ "${stamp}" previous_hash)
+  if(NOT previous_hash STREQUAL toolchain_hash)
+    message(STATUS "build_firmware: the toolchain file changed, starting from a fresh build directory")
+    file(REMOVE_RECURSE "${BINARY_DIR}")
+  endif()
+endif()
+file(MAKE_DIRECTORY "${BINARY_DIR}")
+file(WRITE "${stamp}" "${toolchain_hash}")
+
 set(args -S "${SOURCE_DIR}/examples/firmware" -B "${BINARY_DIR}" -G "${GENERATOR}"
-    "-DCMAKE_TOOLCHAIN_FILE=${SOURCE_DIR}/cmake/toolchains/arm-none-eabi-cortex-m4f.cmake"
+    "-DCMAKE_TOOLCHAIN_FILE=${toolchain}"
     -DCMAKE_BUILD_TYPE=Release "-DBIOQUAD_FIRMWARE_EIGEN3_HINT=${EIGEN3_DIR}")
 if(DEFINED MAKE_PROGRAM AND NOT MAKE_PROGRAM STREQUAL "")
   list(APPEND args "-DCMAKE_MAKE_PROGRAM=${MAKE_PROGRAM}")
