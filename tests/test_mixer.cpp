@@ -182,12 +182,9 @@ TYPED_TEST(MixerTest, RoundTripWithoutYawOverTheWholeRange) {
   EXPECT_GT(tried, 1000);
 }
 
-// DISABLED: both tests below fail against mixer.hpp as committed in b4c3321 (about 11 % of uniformly drawn
-// feasible commands). Step 2 of the policy clamps the collective so that thrust + roll/pitch fit *before*
-// yaw is added, so a feasible command whose own yaw part is what keeps the rotors in range gets its
-// thrust moved and its yaw cut, although no clipping was needed. Enable both once mix() reproduces every
-// achievable wrench.
-TYPED_TEST(MixerTest, DISABLED_RoundTripInsideTheWholeAchievableSet) {
+// Every achievable wrench round-trips, including those whose own yaw part is what keeps the rotors in
+// range (mixer.hpp before the fix clamped thrust against roll/pitch alone and cut such commands).
+TYPED_TEST(MixerTest, RoundTripInsideTheWholeAchievableSet) {
   using S = TypeParam;
   // GIVEN any speeds in [w_min, w_max] WHEN their wrench is mixed THEN the same speeds and wrench, no flag.
   const S hi = this->mixer.speed_sq_max;
@@ -206,7 +203,7 @@ TYPED_TEST(MixerTest, DISABLED_RoundTripInsideTheWholeAchievableSet) {
   EXPECT_EQ(failures, 0) << "of 2000 feasible commands";
 }
 
-TYPED_TEST(MixerTest, DISABLED_RoundTripOfAFeasibleCommandNeedingYaw) {
+TYPED_TEST(MixerTest, RoundTripOfAFeasibleCommandNeedingYaw) {
   using S = TypeParam;
   // GIVEN speeds (0.98, 0.98, 0.1, 0.98) w_max: in units of w_max^2, collective 0.7228, roll/pitch part
   // (0.4752, 0, -0.4752, 0) and yaw part (-0.2376, 0.2376, -0.2376, 0.2376). Rotor 1 fits only with its yaw

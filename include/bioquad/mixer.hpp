@@ -2,6 +2,8 @@
 /// @file mixer.hpp
 /// [P] Eq. (4): rotor speeds <-> collective thrust and body torques, with a saturation policy.
 
+#include <algorithm>
+
 #include <bioquad/vehicle.hpp>
 
 namespace bioquad {
@@ -60,41 +62,91 @@ template <typename Scalar> struct MixerOutput {
   MixerSaturation saturation;
 };
 
+namespace detail {
+
+/// Largest yaw fraction k in [0, 1] that keeps every rotor's w^2 = c + rp_i + k yaw_i inside [lo, hi]
+/// for the collective c; -1 when no k in [0, 1] fits.
+template <typename Scalar>
+Scalar max_yaw_fraction(const Vec4<Scalar>& rp, const Vec4<Scalar>& yaw, Scalar c, Scalar lo, Scalar hi) noexcept {
+  Scalar k_lo = Scalar(0), k_hi = Scalar(1);
+  for (int i = 0; i < 4; ++i) {
+    const Scalar base = c + rp[i];
+    if (yaw[i] == Scalar(0)) {
+      if (base < lo || base > hi) return Scalar(-1);
+      continue;
+    }
+    Scalar a = (lo - base) / yaw[i], b = (hi - base) / yaw[i];
+    if (a > b) std::swap(a, b);
+    k_lo = std::max(k_lo, a);
+    k_hi = std::min(k_hi, b);
+  }
+  return k_lo <= k_hi ? k_hi : Scalar(-1);
+}
+
+}  // namespace detail
+
 /// Inverse of [P] Eq. (4) with rotor limits. DEVIATION: [P] has no rotor limits. Policy, in order of
 /// priority (what is kept longest): roll and pitch torque, then collective thrust, then yaw torque.
 ///  1. Roll/pitch: if their spread of w^2 exceeds the limits' span, scale tau_x, tau_y down together
 ///     (direction kept).
-///  2. Thrust: move the collective w^2 to the nearest value that fits the roll/pitch spread.
-///  3. Yaw: add the largest fraction k in [0, 1] of the yaw command that keeps every rotor in range.
-/// So yaw gives way first, then thrust, then roll/pitch: tilt control keeps the vehicle flyable.
+///  2. Thrust and yaw: keep the commanded collective if some fraction k in [0, 1] of the yaw command fits
+///     with it, and take the largest such k. Otherwise move the collective to the nearest value for which
+///     some yaw fraction fits, then take the largest k there.
+/// So yaw gives way first, then thrust, then roll/pitch: tilt control keeps the vehicle flyable. Every
+/// command the rotors can produce is produced exactly. A non-finite command gives non-finite speeds,
+/// which cascade_step() rejects.
 template <typename Scalar>
 MixerOutput<Scalar> mix(const Mixer<Scalar>& m, const Wrench<Scalar>& cmd) noexcept {
   MixerOutput<Scalar> out;
   const Scalar lo = m.speed_sq_min, hi = m.speed_sq_max, span = hi - lo;
-  const Vec4<Scalar> per_thrust = m.allocation_inverse.col(0);  // equal entries 1/(4b)
   Vec4<Scalar> rp = m.allocation_inverse.col(1) * cmd.tau_B.x() + m.allocation_inverse.col(2) * cmd.tau_B.y();
   const Vec4<Scalar> yaw = m.allocation_inverse.col(3) * cmd.tau_B.z();
-  Scalar collective = per_thrust[0] * cmd.thrust_N;
+  const Scalar commanded = m.allocation_inverse(0, 0) * cmd.thrust_N;  // collective w^2 (all entries 1/(4b))
 
   const Scalar spread = rp.maxCoeff() - rp.minCoeff();
   if (spread > span) {
     rp *= span / spread;
     out.saturation.roll_pitch = true;
   }
-  const Scalar c_lo = lo - rp.minCoeff(), c_hi = hi - rp.maxCoeff();
-  const Scalar c = collective < c_lo ? c_lo : (collective > c_hi ? c_hi : collective);
-  out.saturation.thrust = c != collective;
-  collective = c;
 
-  Vec4<Scalar> base = rp.array() + collective;
-  Scalar k = Scalar(1);
-  for (int i = 0; i < 4; ++i) {
-    if (yaw[i] > Scalar(0) && base[i] + yaw[i] > hi) k = std::min(k, (hi - base[i]) / yaw[i]);
-    if (yaw[i] < Scalar(0) && base[i] + yaw[i] < lo) k = std::min(k, (lo - base[i]) / yaw[i]);
+  Scalar collective = commanded;
+  Scalar k = detail::max_yaw_fraction(rp, yaw, collective, lo, hi);
+  if (!(k >= Scalar(0))) {
+    // The feasible collectives at yaw fraction j are [lo - min(rp + j yaw), hi - max(rp + j yaw)]; the
+    // distance from the command to that interval is convex and piecewise linear in j, so its minimum lies
+    // at j = 0, j = 1 or where two rotors' lines cross. j = 0 always fits after step 1.
+    Scalar candidates[2 + 6];
+    int n = 0;
+    candidates[n++] = Scalar(0);
+    candidates[n++] = Scalar(1);
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j)
+        if (yaw[i] != yaw[j]) {
+          const Scalar x = (rp[j] - rp[i]) / (yaw[i] - yaw[j]);
+          if (x > Scalar(0) && x < Scalar(1)) candidates[n++] = x;
+        }
+    Scalar best_distance = std::numeric_limits<Scalar>::infinity(), best_fraction = Scalar(0);
+    for (int c = 0; c < n; ++c) {
+      const Vec4<Scalar> w = rp + candidates[c] * yaw;
+      Scalar c_lo = lo - w.minCoeff(), c_hi = hi - w.maxCoeff();
+      if (c_lo > c_hi) {
+        if (c > 0) continue;
+        c_lo = c_hi = (c_lo + c_hi) / Scalar(2);  // j = 0 after step 1's scaling: empty only by rounding
+      }
+      const Scalar nearest = commanded < c_lo ? c_lo : (commanded > c_hi ? c_hi : commanded);
+      const Scalar distance = std::abs(nearest - commanded);
+      if (distance < best_distance) {
+        best_distance = distance;
+        best_fraction = candidates[c];
+        collective = nearest;
+      }
+    }
+    // best_fraction fits at this collective; a larger one may too (rounding can hide it: keep the known one)
+    k = std::max(best_fraction, detail::max_yaw_fraction(rp, yaw, collective, lo, hi));
   }
-  k = k < Scalar(0) ? Scalar(0) : k;
+  out.saturation.thrust = collective != commanded;
   out.saturation.yaw = k < Scalar(1);
-  const Vec4<Scalar> speed_sq = (base + k * yaw).cwiseMax(lo).cwiseMin(hi);  // clamp only rounding
+  const Vec4<Scalar> speed_sq = ((rp + k * yaw).array() + collective).matrix().cwiseMax(lo).cwiseMin(hi);  // clamp: rounding
   out.rotor_speed_radps = speed_sq.cwiseSqrt();
   out.achieved = m.wrench(out.rotor_speed_radps);
   return out;
