@@ -181,7 +181,7 @@ TEST(ClosedLoop, SignSlidingModeChattersAndTheOthersDoNot) {
 }
 
 TEST(ControllerNames, AreStableAndRoundTrip) {
-  const char* expected[] = {"cb-smc", "cb-sat", "cb-bsmc", "bb-smc", "bb-sat", "bb-bsmc"};
+  const char* expected[] = {"cb-smc", "cb-sat", "cb-bsmc", "bb-smc", "bb-sat", "bb-bsmc", "cb-fbsmc", "bb-fbsmc"};
   ASSERT_EQ(std::size(controller_kinds), std::size(expected));
   for (const char* name : expected) {
     ControllerKind k;
@@ -244,6 +244,51 @@ TEST(ClosedLoop, LiteralBioSlidingModeIsStableOnlyBelowTwoInertiaOverBs) {
   EXPECT_LT(stable.torque_total_variation / 10.0, 1.0);
   EXPECT_TRUE(!unstable.finite || unstable.final_error_m > 1.0 || unstable.torque_total_variation / 10.0 > 100.0)
       << "final error " << unstable.final_error_m << " m, torque TV " << unstable.torque_total_variation / 10.0 << " N m/s";
+}
+
+}  // namespace
+
+namespace {
+
+TEST(ClosedLoop, FirmwareRateBioSlidingModeIsSmoothAt500HzAnd1kHz) {
+  // paper-notes C14: the firmware-rate variant keeps [P]'s properties where the literal loop diverges.
+  // GIVEN the paper helix from [0, 0, -8] WHEN flown at 500 Hz and 1 kHz THEN both fbsmc pairs track,
+  // with bounded E_S and torque variation below literal BSMC's at 10 kHz.
+  using namespace bioquad;
+  const auto preset = paper_preset<double>();
+  Helix<double> helix;
+  PlantState<double> x0;
+  x0.p_W = {0, 0, -8};
+  const auto none = [](double) { return Vec3<double>::Zero(); };
+  const double literal_tv = test::run_closed_loop<double>({PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode}, preset,
+                                                          helix, x0, 40.0, 10000.0, 20.0, none).torque_total_variation;
+  for (double rate_hz : {500.0, 1000.0}) {
+    for (PositionLaw pos : {PositionLaw::conventional_backstepping, PositionLaw::bio_backstepping}) {
+      const auto r = test::run_closed_loop<double>({pos, RateLaw::bio_sliding_mode_firmware}, preset, helix, x0, 40.0, rate_hz,
+                                                   20.0, none);
+      ASSERT_TRUE(r.finite) << rate_hz;
+      EXPECT_LT(r.rms_error_after_m, 0.05) << rate_hz;
+      if (pos == PositionLaw::bio_backstepping) {
+        EXPECT_LT(r.torque_total_variation, literal_tv) << rate_hz;
+      }
+    }
+  }
+}
+
+TEST(FirmwareRateBioSlidingMode, SlidingFilterStaysBoundedForWildRateErrors) {
+  using namespace bioquad;
+  const auto preset = firmware_preset<double>();
+  std::mt19937 rng(99);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  RateState<double> st;
+  RateOutput<double> o;
+  for (int k = 0; k < 5000; ++k) {
+    const Vec3<double> w_c(300 * u(rng), 300 * u(rng), 300 * u(rng)), w(300 * u(rng), 300 * u(rng), 300 * u(rng));
+    ASSERT_EQ(rate_step(RateLaw::bio_sliding_mode_firmware, preset.controller.rate, preset.controller.model, st, w_c, w,
+                        1.0 / preset.control_rate_hz, o),
+              StepResult::ok);
+    ASSERT_LE(o.E_S.cwiseAbs().maxCoeff(), preset.controller.rate.sliding_filter.B.maxCoeff());
+  }
 }
 
 }  // namespace

@@ -13,6 +13,9 @@ enum class RateLaw {
   sliding_mode_sign,        ///< "smc",  [P] Eq. (19)
   sliding_mode_saturation,  ///< "sat",  [P] Eq. (20)
   bio_sliding_mode,         ///< "bsmc", [P] Eq. (21)
+  /// "fbsmc": DEVIATION, a firmware-rate bio-inspired sliding mode (see rate_step): the surface without
+  /// its torque-dependent derivative term, a model-based equivalent control, the same shunting filter.
+  bio_sliding_mode_firmware,
 };
 
 /// DEVIATION from [P]: [P] never designs the angle loop u_theta (READING item 11). We use the form Eq. (5)
@@ -54,6 +57,15 @@ template <typename Scalar> struct RateParams {
   /// S = de + a1 e + a2 int e only drives de towards -a1 e: a rate step the rotors cannot deliver within one
   /// step is never made up faster than a1 = 0.1 1/s allows. Limiting dw_c keeps the step deliverable.
   Vec3<Scalar> max_command_accel_radps2 = Vec3<Scalar>(Scalar(200), Scalar(200), Scalar(50));
+
+  // Firmware-rate BSMC ("fbsmc"; DEVIATION, not in [P]; choices in docs/paper-notes.md, C14).
+  /// k_w [1/s]: rate-error feedback in the equivalent control. 5x the angle loop's K_Theta for cascade
+  /// separation, and k_w h <= 0.08 at 500 Hz, far from the discrete limit 2.
+  Vec3<Scalar> firmware_rate_gain = Vec3<Scalar>::Constant(Scalar(40));
+  /// c [1/s] in S_f = e_W + c int e_W: [P]'s surface divided by a1 without its de_W / a1 term (c = a2 / a1).
+  Vec3<Scalar> firmware_integral_gain = Vec3<Scalar>::Constant(Scalar(0.1));
+  /// lambda [N m s/rad]: S_f is scaled by lambda before the shunting filter (input in N m like [P]'s E_S).
+  Vec3<Scalar> firmware_surface_gain = Vec3<Scalar>::Constant(Scalar(0.05));
 };
 
 template <typename Scalar> struct RateState {
@@ -102,6 +114,12 @@ Vec3<Scalar> angle_step(const AngleParams<Scalar>& prm, AngleState<Scalar>& st, 
 /// (its rotor speeds are not measured). dw_c is a backward difference too. S contains de_W, in which the
 /// torque itself appears (relative degree 0, READING item 12): this loop needs a control step well below
 /// 2 I / B_S (~2.8e-4 s with Table 2) to stay smooth; see docs/paper-notes.md.
+///
+/// The firmware-rate variant (RateLaw::bio_sliding_mode_firmware, DEVIATION, paper-notes C14) drops the
+/// torque-dependent term from the surface and moves rate feedback into the equivalent control:
+///   S_f = e_W + c int e_W,  u_q = G_W^-1 (k_w e_W + dw_c - I^-1 [G_a - w_B x I w_B] - D_W),
+///   u_W = u_q + E_S with E_S the shunting filter, [P] Eq. (8), on lambda S_f.
+/// S_f has relative degree 1, so there is no fast algebraic S - E_S loop to bound the control step.
 template <typename Scalar>
 StepResult rate_step(RateLaw law, const RateParams<Scalar>& prm, const VehicleParams<Scalar>& model,
                      RateState<Scalar>& st, const Vec3<Scalar>& w_c_B, const Vec3<Scalar>& w_B, Scalar dt_s,
@@ -111,6 +129,7 @@ StepResult rate_step(RateLaw law, const RateParams<Scalar>& prm, const VehiclePa
   RateState<Scalar> next = st;
   RateOutput<Scalar> o;
   const Vec3<Scalar>& I = model.inertia_kgm2;
+  const bool firmware = law == RateLaw::bio_sliding_mode_firmware;
   const Vec3<Scalar> max_change = prm.max_command_accel_radps2 * dt_s;
   o.w_c_B = st.w_c_prev + (w_c_B - st.w_c_prev).cwiseMax(-max_change).cwiseMin(max_change);
   o.e_W = o.w_c_B - w_B;
@@ -119,15 +138,17 @@ StepResult rate_step(RateLaw law, const RateParams<Scalar>& prm, const VehiclePa
   next.e_integral = st.e_integral + o.e_W * dt_s;
   next.e_prev = o.e_W;
   next.w_c_prev = o.w_c_B;
-  // [P] Eq. (13)
-  o.S = de + prm.a1.cwiseProduct(o.e_W) + prm.a2.cwiseProduct(next.e_integral);
+  // [P] Eq. (13); the firmware variant's S_f
+  o.S = firmware ? (o.e_W + prm.firmware_integral_gain.cwiseProduct(next.e_integral)).eval()
+                 : (de + prm.a1.cwiseProduct(o.e_W) + prm.a2.cwiseProduct(next.e_integral)).eval();
   // [P] Eq. (18), corrected
   const Vec3<Scalar> D_W = (prm.delta_upper + prm.delta_lower) / Scalar(2) -
                            ((prm.delta_upper - prm.delta_lower) / Scalar(2)).cwiseProduct(sgn(o.S));
-  // [P] Eq. (17) with dd(e_W) = k_e de_W
+  // [P] Eq. (17) with dd(e_W) = k_e de_W; the firmware variant's rate feedback k_w e_W
   const Vec3<Scalar> gyro_acc = (-w_B.cross(I.cwiseProduct(w_B))).cwiseQuotient(I);
-  const Vec3<Scalar> acc = (prm.k_e * de + prm.a2.cwiseProduct(o.e_W)).cwiseQuotient(prm.a1) + dw_c - gyro_acc - D_W;
-  o.u_q = I.cwiseProduct(acc).cwiseQuotient(prm.k_sigma);
+  const Vec3<Scalar> feedback = firmware ? prm.firmware_rate_gain.cwiseProduct(o.e_W).eval()
+                                         : (prm.k_e * de + prm.a2.cwiseProduct(o.e_W)).cwiseQuotient(prm.a1).eval();
+  o.u_q = I.cwiseProduct(feedback + dw_c - gyro_acc - D_W).cwiseQuotient(prm.k_sigma);
   switch (law) {
     case RateLaw::sliding_mode_sign:  // [P] Eq. (19)
       o.robust = prm.k_s_sign.cwiseProduct(sgn(o.S));
@@ -136,11 +157,14 @@ StepResult rate_step(RateLaw law, const RateParams<Scalar>& prm, const VehiclePa
       o.robust = prm.k_s_saturation.cwiseProduct(o.S).cwiseMax(-prm.saturation_bound).cwiseMin(prm.saturation_bound);
       break;
     case RateLaw::bio_sliding_mode:  // [P] Eq. (8) on S, then Eq. (21)
-      if (shunting_step(prm.sliding_filter, next.sliding_filter, o.S, dt_s) != StepResult::ok)
+    case RateLaw::bio_sliding_mode_firmware: {
+      const Vec3<Scalar> filter_input = firmware ? prm.firmware_surface_gain.cwiseProduct(o.S).eval() : o.S;
+      if (shunting_step(prm.sliding_filter, next.sliding_filter, filter_input, dt_s) != StepResult::ok)
         return StepResult::invalid_input;
       o.E_S = next.sliding_filter.E;
       o.robust = o.E_S;
       break;
+    }
   }
   // [P] Eq. (19)-(21), then tau = k_sigma u_W ([P] Eq. (5))
   o.tau_B = prm.k_sigma.cwiseProduct(o.u_q + o.robust);

@@ -32,6 +32,9 @@ inline constexpr NamedControllerKind controller_kinds[] = {
     {"bb-smc", {PositionLaw::bio_backstepping, RateLaw::sliding_mode_sign}},
     {"bb-sat", {PositionLaw::bio_backstepping, RateLaw::sliding_mode_saturation}},
     {"bb-bsmc", {PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode}},
+    // firmware-rate variant of BSMC (DEVIATION, docs/paper-notes.md C14): smooth at 500 Hz and 1 kHz
+    {"cb-fbsmc", {PositionLaw::conventional_backstepping, RateLaw::bio_sliding_mode_firmware}},
+    {"bb-fbsmc", {PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode_firmware}},
 };
 
 /// Look a pair up by name; false (out untouched) for an unknown name.

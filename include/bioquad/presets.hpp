@@ -24,4 +24,14 @@ template <typename Scalar> Preset<Scalar> paper_preset() noexcept {
   return p;
 }
 
+/// The `paper` preset at 1 kHz, the rate of a typical flight controller's rate loop, for the firmware-rate
+/// pairs ("cb-fbsmc", "bb-fbsmc"). Every gain is the paper's; only the rate differs (docs/paper-notes.md C14).
+/// The literal [P] rate laws are not stable at this rate (C11).
+template <typename Scalar> Preset<Scalar> firmware_preset() noexcept {
+  Preset<Scalar> p = paper_preset<Scalar>();
+  p.name = "firmware";
+  p.control_rate_hz = Scalar(1000);
+  return p;
+}
+
 }  // namespace bioquad

@@ -71,7 +71,7 @@ void write_row(BufferedWriter& out, const Sample& s) {
 static_assert(sizeof(VehicleParams<double>) == 88, "VehicleParams changed: update write_vehicle()");
 static_assert(sizeof(PositionParams<double>) == 224, "PositionParams changed: update write_position()");
 static_assert(sizeof(AngleParams<double>) == 32, "AngleParams changed: update write_angle()");
-static_assert(sizeof(RateParams<double>) == 296, "RateParams changed: update write_rate()");
+static_assert(sizeof(RateParams<double>) == 368, "RateParams changed: update write_rate()");
 
 class Metadata {
  public:
@@ -144,6 +144,9 @@ void write_rate(Metadata& m, std::string_view p, const RateParams<double>& c) {
   m(p, "saturation_bound", c.saturation_bound);
   write_shunting(m, std::string(p) + "sliding_filter", c.sliding_filter);
   m(p, "max_command_accel_radps2", c.max_command_accel_radps2);
+  m(p, "firmware_rate_gain", c.firmware_rate_gain);
+  m(p, "firmware_integral_gain", c.firmware_integral_gain);
+  m(p, "firmware_surface_gain", c.firmware_surface_gain);
 }
 
 void write_reference(Metadata& m, const ReferenceVariant& r) {

@@ -169,7 +169,7 @@ def main():
         print("cost: the no-heap proof is missing (build_firmware.cmake writes heap_guard.txt)", file=sys.stderr)
         return 1
     values, pairs = parse_log(a.log)
-    if len(pairs) != 6 or "calibration_milli_instructions_per_tick" not in values:
+    if "bb-bsmc" not in pairs or "calibration_milli_instructions_per_tick" not in values:
         print("cost: the QEMU log %s lacks the measurements" % a.log, file=sys.stderr)
         return 1
 
