@@ -174,6 +174,9 @@ TEST(SimCore, AnObserverCanStopTheRun) {
 }
 
 TEST(SimCore, MemoryDoesNotGrowWhileRunning) {
+#ifdef __SANITIZE_ADDRESS__
+  GTEST_SKIP() << "AddressSanitizer replaces malloc: mallinfo2() does not see its heap";
+#endif
   // GIVEN the CSV writer (every control sample, to /dev/null) and the metrics on a 0.5 s run
   // THEN the heap in use after the first 100 samples equals the heap in use at the last sample.
   Scenario s = short_disturbed(0.5);
