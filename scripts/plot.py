@@ -2,7 +2,7 @@
 """Plot bioquad simulator CSV trajectories as the paper's figures.
 
 Usage:
-    python3 scripts/plot.py run.csv [more.csv ...] [--out DIR]
+    python3 scripts/plot.py run.csv [more.csv ...] [--out DIR] [--only NAMES] [--prefix TEXT]
 
 Each CSV holds ``# key=value`` metadata lines, one header row of column names
 and comma-separated float rows; ``#`` lines anywhere are skipped and columns
@@ -11,7 +11,9 @@ the same axes, labelled by their ``controller`` metadata (plus ``scenario``
 when the files differ in it), else by file stem.
 
 Writes trajectory.png, commands.png, thrust_torque.png, disturbance.png and
-attitude.png into DIR (default: figures) and prints each path written. Bad
+attitude.png into DIR (default: figures) and prints each path written;
+--only picks some of them (comma-separated names without .png) and --prefix
+is put before each file name. Bad
 input prints a one-line error on stderr and exits with status 2.
 """
 import argparse
@@ -165,11 +167,16 @@ def plot_panels(runs, title, shape, panels):
     return fig
 
 
-def figures(runs):
-    """Yield (file name, figure) for every figure, one at a time."""
-    yield "trajectory.png", plot_trajectory(runs)
+NAMES = ["trajectory"] + [name.removesuffix(".png") for name in FIGURES]
+
+
+def figures(runs, only):
+    """Yield (file name, figure) for each figure named in `only`, one at a time."""
+    if "trajectory" in only:
+        yield "trajectory.png", plot_trajectory(runs)
     for name, spec in FIGURES.items():
-        yield name, plot_panels(runs, *spec)
+        if name.removesuffix(".png") in only:
+            yield name, plot_panels(runs, *spec)
 
 
 def main():
@@ -177,7 +184,14 @@ def main():
     parser.add_argument("csv", nargs="+", type=Path, help="simulator CSV file(s)")
     parser.add_argument("--out", type=Path, default=Path("figures"),
                         help="output directory (default: figures)")
+    parser.add_argument("--only", default=",".join(NAMES),
+                        help="comma-separated figures to write (default: all of %s)" % ",".join(NAMES))
+    parser.add_argument("--prefix", default="", help="text put before each file name")
     args = parser.parse_args()
+    only = args.only.split(",")
+    unknown = [name for name in only if name not in NAMES]
+    if unknown:
+        parser.exit(2, f"{parser.prog}: error: --only: unknown figure(s): {', '.join(unknown)}\n")
 
     metas, columns = [], []
     for path in args.csv:
@@ -193,10 +207,10 @@ def main():
 
     try:
         args.out.mkdir(parents=True, exist_ok=True)
-        for name, fig in figures(runs):
-            fig.savefig(args.out / name, dpi=DPI)
+        for name, fig in figures(runs, only):
+            fig.savefig(args.out / (args.prefix + name), dpi=DPI)
             plt.close(fig)
-            print(args.out / name)
+            print(args.out / (args.prefix + name))
     except OSError as e:
         parser.exit(2, f"{parser.prog}: error: {e.filename}: {e.strerror}\n")
 

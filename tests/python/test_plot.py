@@ -52,9 +52,18 @@ class PlotTest(unittest.TestCase):
         self.tmp = Path(tmp.name)
         self.out = self.tmp / "figs"
 
-    def run_plot(self, *csvs):
-        return subprocess.run([sys.executable, str(PLOT), *map(str, csvs), "--out", str(self.out)],
+    def run_plot(self, *csvs, extra=()):
+        return subprocess.run([sys.executable, str(PLOT), *map(str, csvs), "--out", str(self.out), *extra],
                               capture_output=True, text=True, timeout=300)
+
+    def test_only_and_prefix_select_and_name_the_figures(self):
+        csv = write_csv(self.tmp / "bsmc.csv", "bb-bsmc")
+        result = self.run_plot(csv, extra=("--only", "trajectory,disturbance", "--prefix", "fig7_"))
+        self.assertEqual(result.returncode, 0, result.stderr)
+        self.assertEqual(sorted(p.name for p in self.out.iterdir()), ["fig7_disturbance.png", "fig7_trajectory.png"])
+        bad = self.run_plot(csv, extra=("--only", "trajectory,fig99"))
+        self.assertEqual(bad.returncode, 2)
+        self.assertIn("fig99", bad.stderr)
 
     def test_overlaid_runs_write_every_figure(self):
         csvs = [write_csv(self.tmp / "bsmc.csv", "bb-bsmc"),

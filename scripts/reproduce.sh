@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Build the simulator (release preset) and regenerate docs/results.md and docs/figures/ from scratch:
+# every controller pair of [P] on both scenarios, the firmware-rate pairs and the control-rate study.
+# Extra arguments go to scripts/reproduce.py (e.g. --jobs 1).
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+bash scripts/setup.sh
+cmake --preset release -DBIOQUAD_BUILD_SIM=ON
+cmake --build --preset release --target bioquad_sim
+exec python3 scripts/reproduce.py --sim build/release/apps/bioquad_sim "$@"
