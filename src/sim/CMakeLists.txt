@@ -19,8 +19,13 @@ add_library(bioquad_simcore STATIC
   metrics.cpp
   output.cpp
   scenario.cpp
+  serial_ops.cpp
   simulator.cpp
   summary.cpp)
+# serial_ops.cpp reproduces SUNDIALS' vector arithmetic bit for bit: no fused multiply-add contraction.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(serial_ops.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+endif()
 target_include_directories(bioquad_simcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(bioquad_simcore PUBLIC cxx_std_17)
 target_link_libraries(bioquad_simcore

@@ -1,5 +1,7 @@
 #include <bioquad/sim/simulator.hpp>
 
+#include "serial_ops.hpp"
+
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -71,6 +73,7 @@ struct Simulator::Impl {
     check(SUNContext_Create(nullptr, &context) == 0, "SUNContext_Create");
     y = N_VNew_Serial(state_size, context);
     check(y != nullptr, "N_VNew_Serial");
+    use_compiled_serial_ops(y);  // before anything clones y (serial_ops.hpp: same results, compiled)
     set_state(s.initial_state);
     cvode = CVodeCreate(s.method == Method::bdf ? CV_BDF : CV_ADAMS, context);
     check(cvode != nullptr, "CVodeCreate");
