@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
   }
   if (*duration) base->duration_s = duration_s;
   if (auto problem = validate(*base)) {
-    std::fprintf(stderr, "bioquad_cvode_bench: error: %s\n", problem->c_str());
+    std::fprintf(stderr, "bioquad_cvode_bench: error: %s\n", problem->what().c_str());
     return 2;
   }
 

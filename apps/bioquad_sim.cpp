@@ -1,11 +1,13 @@
 // bioquad_sim: runs a scenario of [P] Sec. 4 through the CVODE hybrid simulator, writes the trajectory CSV
 // and prints the summary metrics. Usage and file formats: docs/simulator.md.
 #include <bioquad/sim/csv.hpp>
+#include <bioquad/sim/scenario_file.hpp>
 #include <bioquad/sim/summary.hpp>
 
 #include <CLI/CLI.hpp>
 
 #include <charconv>
+#include <cstdint>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -18,15 +20,18 @@ namespace {
 
 using namespace bioquad::sim;
 
-constexpr int exit_ok = 0, exit_usage = 2, exit_fault = 3, exit_interrupted = 130;
+/// docs/simulator.md, "Exit status": 3 the simulation could not go on (or an output could not be written),
+/// 4 the vehicle broke a safety limit of the scenario.
+constexpr int exit_ok = 0, exit_usage = 2, exit_fault = 3, exit_safety_limit = 4, exit_interrupted = 130;
 
 int usage_error(const std::string& what) {
   std::fprintf(stderr, "bioquad_sim: error: %s\n", what.c_str());
   return exit_usage;
 }
 
-/// A finite number in [lo, hi], checked on the text (CLI11's own conversion accepts nan and inf).
-CLI::Validator number_in(double lo, double hi) {
+/// A finite number in the range, checked on the text (CLI11's own conversion accepts nan and inf).
+CLI::Validator number_in(Range r) {
+  const double lo = r.lo, hi = r.hi;
   char range[64];
   std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);
   const std::string description = std::string("NUMBER in ") + range;
@@ -40,6 +45,19 @@ CLI::Validator number_in(double lo, double hi) {
         return {};
       },
       description);
+}
+
+/// A whole number in [0, 2^64 - 1], checked on the text (strtoull would accept "-1").
+CLI::Validator whole_number() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::uint64_t n = 0;
+        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
+        if (ec != std::errc() || end != text.data() + text.size())
+          return "'" + text + "' is not a whole number in [0, 18446744073709551615]";
+        return {};
+      },
+      "INTEGER in [0, 2^64 - 1]");
 }
 
 template <typename Names> std::string join(const Names& names) {
@@ -65,28 +83,33 @@ CLI::Validator one_of(const char* what, const std::vector<std::string>& names) {
 }
 
 struct Options {
-  std::string scenario, controller = "bb-bsmc", out, summary;
+  std::string scenario, dump, controller, out, summary;
   double duration_s = 0, rate_hz = 0, log_rate_hz = 0, rtol = 0, atol = 0;
-  CLI::Option *duration = nullptr, *rate = nullptr, *log_rate = nullptr, *rtol_opt = nullptr, *atol_opt = nullptr;
+  std::uint64_t seed = 0;
+  CLI::Option *duration = nullptr, *rate = nullptr, *log_rate = nullptr, *rtol_opt = nullptr, *atol_opt = nullptr,
+              *seed_opt = nullptr;
   bool list = false, quiet = false;
 };
 
 void define(CLI::App& app, Options& o) {
   std::vector<std::string> scenarios;
   for (auto n : scenario_names()) scenarios.emplace_back(n);
-  app.add_option("--scenario", o.scenario, "Built-in scenario (see --list)")->check(one_of("scenario", scenarios));
-  app.add_option("--controller", o.controller, "Controller pair")
-      ->check(one_of("controller", controller_names()))
-      ->capture_default_str();
+  app.add_option("--scenario", o.scenario, "Built-in scenario (see --list) or a scenario file FILE.toml");
+  app.add_option("--dump-scenario", o.dump, "Print a built-in scenario as a file to start from, then exit")
+      ->check(one_of("scenario", scenarios));
+  app.add_option("--controller", o.controller, "Controller pair (default: the scenario's)")
+      ->check(one_of("controller", controller_names()));
   app.add_option("--out", o.out, "Trajectory CSV ('-': standard output); none if omitted");
   app.add_option("--summary", o.summary, "Write the summary metrics as JSON ('-': standard output)");
   o.duration = app.add_option("--duration", o.duration_s, "Simulated time [s] (default: the scenario's)")
-                   ->check(number_in(1e-6, 1e6));
-  o.rate = app.add_option("--rate", o.rate_hz, "Control rate [Hz] (default: the preset's)")->check(number_in(1, 1e6));
-  o.log_rate = app.add_option("--log-rate", o.log_rate_hz, "CSV row rate [Hz]; must divide --rate (default: 100)")
-                   ->check(number_in(1e-3, 1e6));
-  o.rtol_opt = app.add_option("--rtol", o.rtol, "CVODE relative tolerance")->check(number_in(1e-14, 0.1));
-  o.atol_opt = app.add_option("--atol", o.atol, "CVODE absolute tolerance")->check(number_in(1e-16, 1));
+                   ->check(number_in(duration_range));
+  o.rate = app.add_option("--rate", o.rate_hz, "Control rate [Hz] (default: the scenario's)")
+               ->check(number_in(control_rate_range));
+  o.log_rate = app.add_option("--log-rate", o.log_rate_hz, "CSV row rate [Hz]; must divide --rate (default: the scenario's)")
+                   ->check(number_in(log_rate_range));
+  o.rtol_opt = app.add_option("--rtol", o.rtol, "CVODE relative tolerance")->check(number_in(rtol_range));
+  o.atol_opt = app.add_option("--atol", o.atol, "CVODE absolute tolerance")->check(number_in(atol_range));
+  o.seed_opt = app.add_option("--seed", o.seed, "Seed of the sensor noise (default: the scenario's)")->check(whole_number());
   app.add_flag("--list", o.list, "List the scenarios and controllers, then exit");
   app.add_flag("--quiet", o.quiet, "No progress and no summary table on stderr");
   app.set_version_flag("--version", std::string("bioquad_sim ") + BIOQUAD_VERSION_STRING);
@@ -102,18 +125,43 @@ void print_list() {
   for (const auto& k : bioquad::controller_kinds) std::printf("  %s\n", k.name);
 }
 
-/// The scenario the options ask for, or the reason it cannot run.
+/// The scenario --scenario names: a file if the name ends in ".toml", else a built-in.
+std::optional<LoadedScenario> load(const std::string& name, std::string& error) {
+  if (name.size() > 5 && name.compare(name.size() - 5, 5, ".toml") == 0) return load_scenario_file(name, error);
+  if (auto text = builtin_scenario_text(name)) return parse_scenario(*text, "builtin:" + name, name, error);
+  error = "unknown scenario '" + name + "' (one of: " + join(scenario_names()) + ", or a FILE.toml)";
+  return std::nullopt;
+}
+
+/// The scenario the options ask for, or the reason it cannot run: "origin:line:column: key: why" for a
+/// value of the file, "--flag: why" for a value a flag overrides.
 std::optional<std::string> configure(const Options& o, Scenario& s) {
   if (o.scenario.empty()) return "--scenario is required (see --list)";
   if (!o.out.empty() && o.out == o.summary) return "--out and --summary name the same file '" + o.out + "'";
-  s = *builtin_scenario(o.scenario);
-  bioquad::parse_controller_kind(o.controller.c_str(), s.kind);
+  std::string error;
+  std::optional<LoadedScenario> loaded = load(o.scenario, error);
+  if (!loaded) return error;
+  s = std::move(loaded->scenario);
+  if (!o.controller.empty()) bioquad::parse_controller_kind(o.controller.c_str(), s.kind);
   if (*o.duration) s.duration_s = o.duration_s;
   if (*o.rate) s.control_rate_hz = o.rate_hz;
   if (*o.log_rate) s.log_rate_hz = o.log_rate_hz;
   if (*o.rtol_opt) s.rtol = o.rtol;
   if (*o.atol_opt) s.atol = o.atol;
-  return validate(s);
+  if (*o.seed_opt) {
+    if (!s.noise) return "--seed: scenario '" + s.name + "' has no sensor noise to seed (no [noise] table)";
+    s.noise->seed = o.seed;
+  }
+  const std::optional<ScenarioError> problem = validate(s);
+  if (!problem) return std::nullopt;
+  const std::pair<const CLI::Option*, const char*> overrides[] = {{o.duration, "duration_s"},
+                                                                  {o.rate, "control_rate_hz"},
+                                                                  {o.log_rate, "log_rate_hz"},
+                                                                  {o.rtol_opt, "integrator.rtol"},
+                                                                  {o.atol_opt, "integrator.atol"}};
+  for (const auto& [flag, key] : overrides)
+    if (*flag && problem->key == key) return flag->get_name() + ": " + problem->message;
+  return loaded->locate(*problem);
 }
 
 volatile std::sig_atomic_t interrupted = 0;
@@ -197,7 +245,7 @@ int simulate(const Options& o, const Scenario& s, Outputs& files) {
   }
   if (result.status == RunStatus::fault) {
     std::fprintf(stderr, "bioquad_sim: run failed %s\n", result.fault.c_str());
-    return exit_fault;
+    return is_safety_limit(result.cause) ? exit_safety_limit : exit_fault;
   }
   return result.status == RunStatus::stopped ? exit_interrupted : exit_ok;
 }
@@ -219,6 +267,10 @@ int main(int argc, char** argv) {
   }
   if (o.list) {
     print_list();
+    return exit_ok;
+  }
+  if (!o.dump.empty()) {
+    std::fputs(builtin_scenario_text(o.dump)->c_str(), stdout);
     return exit_ok;
   }
   Scenario s;

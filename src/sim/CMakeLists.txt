@@ -1,5 +1,6 @@
-# bioquad_simcore: the CVODE hybrid simulator, scenarios, CSV and summary writers. The only bioquad code
-# that allocates; firmware users of the header-only library never need it (or SUNDIALS).
+# bioquad_simcore: the CVODE hybrid simulator, CSV and summary writers, on bioquad_scenario (scenarios and
+# their files). The only bioquad code that allocates; firmware users of the header-only library never
+# need it (or SUNDIALS, or toml++).
 
 find_package(SUNDIALS 6 CONFIG QUIET COMPONENTS cvode nvecserial)
 if(NOT SUNDIALS_FOUND)
@@ -14,11 +15,19 @@ if(NOT SUNDIALS_FOUND)
   endforeach()
 endif()
 
+find_package(tomlplusplus CONFIG REQUIRED)
+
+include(scenario_sources.cmake)
+add_library(bioquad_scenario STATIC ${BIOQUAD_SCENARIO_SOURCES})
+target_include_directories(bioquad_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(bioquad_scenario PUBLIC cxx_std_17)
+target_link_libraries(bioquad_scenario PUBLIC bioquad::bioquad PRIVATE bioquad_warnings tomlplusplus::tomlplusplus)
+
 add_library(bioquad_simcore STATIC
   csv.cpp
   metrics.cpp
+  noise.cpp
   output.cpp
-  scenario.cpp
   serial_ops.cpp
   simulator.cpp
   summary.cpp)
@@ -29,5 +38,5 @@ endif()
 target_include_directories(bioquad_simcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(bioquad_simcore PUBLIC cxx_std_17)
 target_link_libraries(bioquad_simcore
-  PUBLIC bioquad::bioquad
+  PUBLIC bioquad::bioquad bioquad_scenario
   PRIVATE bioquad_warnings SUNDIALS::cvode SUNDIALS::nvecserial)

@@ -37,6 +37,8 @@ const ColumnGroup columns[] = {
     {{"E_vx", "E_vy", "E_vz"}, [](const Sample& s, double* o) { copy(s.control.position.E_V, o); }},
     {{"E_sx", "E_sy", "E_sz"}, [](const Sample& s, double* o) { copy(s.control.rate.E_S, o); }},
     {{"S_x", "S_y", "S_z"}, [](const Sample& s, double* o) { copy(s.control.rate.S, o); }},
+    {{"dtau_x", "dtau_y", "dtau_z"}, [](const Sample& s, double* o) { copy(s.dtau_B, o); }},
+    {{"wp1", "wp2", "wp3", "wp4"}, [](const Sample& s, double* o) { copy(s.rotor_speed_radps, o); }},
 };
 
 void write_header(BufferedWriter& out) {
@@ -85,6 +87,7 @@ class Metadata {
 
  private:
   void value(double x) { out_.put(x); }
+  void value(std::uint64_t n) { out_.put(std::string_view(std::to_string(n))); }
   void value(bool b) { out_.put(b ? "true" : "false"); }
   void value(std::string_view s) { out_.put(s); }
   void value(const char* s) { out_.put(std::string_view(s)); }
@@ -149,6 +152,19 @@ void write_rate(Metadata& m, std::string_view p, const RateParams<double>& c) {
   m(p, "firmware_surface_gain", c.firmware_surface_gain);
 }
 
+void write_waypoints(Metadata& m, const Waypoints& w) {
+  m("reference", "", "waypoints");
+  m("reference.", "psi_rad", w.psi_rad());
+  for (std::size_t i = 0; i < w.waypoints().size(); ++i) {
+    const Waypoint& p = w.waypoints()[i];
+    const std::string prefix = "reference.waypoints[" + std::to_string(i) + "].";
+    m(prefix, "t_s", p.t_s);
+    m(prefix, "p_W", p.p_W);
+    m(prefix, "v_W", p.v_W);
+    m(prefix, "a_W", p.a_W);
+  }
+}
+
 void write_reference(Metadata& m, const ReferenceVariant& r) {
   if (const auto* helix = std::get_if<Helix<double>>(&r)) {
     m("reference", "", "helix");
@@ -157,12 +173,47 @@ void write_reference(Metadata& m, const ReferenceVariant& r) {
     m("reference.", "z0_m", helix->z0_m);
     m("reference.", "climb_rate_mps", helix->climb_rate_mps);
     m("reference.", "psi_rad", helix->psi_rad);
-  } else {
-    const auto& hover = std::get<Hover<double>>(r);
+  } else if (const auto* hover = std::get_if<Hover<double>>(&r)) {
     m("reference", "", "hover");
-    m("reference.", "p_W", hover.p_W);
-    m("reference.", "psi_rad", hover.psi_rad);
+    m("reference.", "p_W", hover->p_W);
+    m("reference.", "psi_rad", hover->psi_rad);
+  } else if (const auto* step = std::get_if<Step>(&r)) {
+    m("reference", "", "step");
+    m("reference.", "p_before_W", step->p_before_W);
+    m("reference.", "p_after_W", step->p_after_W);
+    m("reference.", "t_s", step->t_s);
+    m("reference.", "psi_rad", step->psi_rad);
+  } else {
+    write_waypoints(m, std::get<Waypoints>(r));
   }
+}
+
+/// Noise, motor lag and the safety limits: "none" when absent.
+void write_options(Metadata& m, const Scenario& s) {
+  if (s.noise) {
+    m("noise.", "seed", s.noise->seed);
+    m("noise.", "position_m", s.noise->position_m);
+    m("noise.", "velocity_mps", s.noise->velocity_mps);
+    m("noise.", "attitude_rad", s.noise->attitude_rad);
+    m("noise.", "rate_radps", s.noise->rate_radps);
+  } else {
+    m("noise", "", "none");
+  }
+  if (s.motor) {
+    m("motor.", "time_constant_s", s.motor->time_constant_s);
+    m("motor.", "initial_speed_radps", s.motor->initial_speed_radps);
+  } else {
+    m("motor", "", "none");
+  }
+  const auto limit = [&m](const char* key, const std::optional<double>& v) {
+    if (v) m("limits.", key, *v);
+    else m("limits.", key, "none");
+  };
+  limit("altitude_min_m", s.limits.altitude_min_m);
+  limit("altitude_max_m", s.limits.altitude_max_m);
+  limit("tilt_max_rad", s.limits.tilt_max_rad);
+  limit("saturation_max_s", s.limits.saturation_max_s);
+  limit("euler_margin_rad", s.limits.euler_margin_rad);
 }
 
 }  // namespace
@@ -178,7 +229,8 @@ void write_metadata(BufferedWriter& out, const Scenario& s) {
   m("", "integrator", method_name(s.method));
   m("", "rtol", s.rtol);
   m("", "atol", s.atol);
-  m("", "disturbance", s.disturbance.describe());
+  m("", "disturbance.force_W", s.disturbance.force_W.describe());
+  m("", "disturbance.torque_B", s.disturbance.torque_B.describe());
   write_reference(m, s.reference);
   m("initial_state.", "p_W", s.initial_state.p_W);
   m("initial_state.", "v_W", s.initial_state.v_W);
@@ -189,6 +241,7 @@ void write_metadata(BufferedWriter& out, const Scenario& s) {
   write_position(m, "controller.position.", s.controller.position);
   write_angle(m, "controller.angle.", s.controller.angle);
   write_rate(m, "controller.rate.", s.controller.rate);
+  write_options(m, s);
 }
 
 CsvWriter::CsvWriter(BufferedWriter& out, const Scenario& s) : out_(out), decimation_(log_decimation(s)) {
@@ -203,7 +256,8 @@ bool CsvWriter::on_sample(const Sample& sample) {
 
 bool CsvWriter::finish(const RunResult& result) {
   out_.put("# end=").put(status_name(result.status)).put(" t=").put(result.t_end_s);
-  if (result.status == RunStatus::fault) out_.put(" reason=").put(std::string_view(result.fault));
+  if (result.status == RunStatus::fault)
+    out_.put(" cause=").put(fault_name(result.cause)).put(" reason=").put(std::string_view(result.fault));
   out_.put('\n');
   return out_.flush();
 }

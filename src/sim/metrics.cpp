@@ -25,8 +25,7 @@ MetricsAccumulator::Held MetricsAccumulator::held_cost(const Sample& s) const no
   h.torque_sq = s.control.command.tau_B.squaredNorm();
   h.thrust_sq = s.control.command.thrust_N * s.control.command.thrust_N;
   h.rotor_power_W = config_.drag_coeff * w.array().cube().sum();
-  h.at_limit = s.control.mixer.saturation.any() || (w.array() <= config_.rotor_speed_min_radps + tol).any() ||
-               (w.array() >= config_.rotor_speed_max_radps - tol).any();
+  h.at_limit = rotors_at_limits(s.control.mixer, config_.rotor_speed_min_radps, config_.rotor_speed_max_radps, tol);
   return h;
 }
 

@@ -1,5 +1,7 @@
 #include <bioquad/sim/simulator.hpp>
 
+#include <bioquad/sim/noise.hpp>
+
 #include "serial_ops.hpp"
 
 #include <cvode/cvode.h>
@@ -19,7 +21,8 @@ namespace bioquad::sim {
 namespace {
 
 using Packed = PlantState<double>::Packed;
-constexpr sunindextype state_size = Packed::RowsAtCompileTime;
+constexpr sunindextype plant_size = Packed::RowsAtCompileTime;
+constexpr sunindextype rotor_size = 4;  ///< the rotor speeds, appended to the plant's state with motor lag
 /// Internal steps CVODE may take within one control period or disturbance segment before giving up.
 constexpr long max_steps_per_segment = 100000;
 
@@ -34,6 +37,27 @@ std::string flag_name(int flag) {
   return out;
 }
 
+template <typename Derived> std::string vector_text(const Eigen::MatrixBase<Derived>& v) {
+  std::string out = "(";
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%s%.9g", i == 0 ? "" : " ", double(v[i]));
+    out += buf;
+  }
+  return out + ")";
+}
+
+std::string state_text(const PlantState<double>& x) {
+  return "p_W = " + vector_text(x.p_W) + " v_W = " + vector_text(x.v_W) + " euler = " + vector_text(x.euler) +
+         " w_B = " + vector_text(x.w_B);
+}
+
+std::string format(const char* fmt, double a, double b) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, fmt, a, b);
+  return buf;
+}
+
 }  // namespace
 
 const char* status_name(RunStatus s) noexcept {
@@ -45,10 +69,36 @@ const char* status_name(RunStatus s) noexcept {
   return "unknown";
 }
 
+const char* fault_name(Fault f) noexcept {
+  switch (f) {
+    case Fault::none: return "none";
+    case Fault::integrator: return "integrator";
+    case Fault::non_finite_state: return "non_finite_state";
+    case Fault::euler_singularity: return "euler_singularity";
+    case Fault::controller_rejected: return "controller_rejected";
+    case Fault::altitude_limit: return "altitude_limit";
+    case Fault::tilt_limit: return "tilt_limit";
+    case Fault::rotor_saturation: return "rotor_saturation";
+  }
+  return "unknown";
+}
+
+bool is_safety_limit(Fault f) noexcept {
+  return f == Fault::altitude_limit || f == Fault::tilt_limit || f == Fault::rotor_saturation;
+}
+
+bool rotors_at_limits(const MixerOutput<double>& m, double min_radps, double max_radps, double tolerance) noexcept {
+  const auto& w = m.rotor_speed_radps.array();
+  return m.saturation.any() || (w <= min_radps + tolerance).any() || (w >= max_radps - tolerance).any();
+}
+
 struct Simulator::Impl {
   Scenario scenario;
   Mixer<double> plant_mixer;
-  PlantInput<double> input;  ///< held over the current segment; read by the right-hand side
+  /// Held over the current segment and read by the right-hand side: the rotor command (with motor lag,
+  /// what the rotor states follow) and the disturbances' constant and step parts.
+  PlantInput<double> input;
+  sunindextype state_size;
   char last_error[512] = "";
 
   SUNContext context = nullptr;
@@ -58,7 +108,8 @@ struct Simulator::Impl {
   SUNNonlinearSolver fixed_point = nullptr;    ///< Adams only
   void* cvode = nullptr;
 
-  explicit Impl(const Scenario& s) : scenario(s), plant_mixer(Mixer<double>::make(s.vehicle)) {
+  explicit Impl(const Scenario& s)
+      : scenario(s), plant_mixer(Mixer<double>::make(s.vehicle)), state_size(plant_size + (s.motor ? rotor_size : 0)) {
     try {
       create_integrator();
     } catch (...) {
@@ -74,7 +125,7 @@ struct Simulator::Impl {
     y = N_VNew_Serial(state_size, context);
     check(y != nullptr, "N_VNew_Serial");
     use_compiled_serial_ops(y);  // before anything clones y (serial_ops.hpp: same results, compiled)
-    set_state(s.initial_state);
+    set_initial_state();
     cvode = CVodeCreate(s.method == Method::bdf ? CV_BDF : CV_ADAMS, context);
     check(cvode != nullptr, "CVodeCreate");
     check(CVodeInit(cvode, plant_rhs, 0.0, y) == CV_SUCCESS, "CVodeInit");
@@ -107,12 +158,27 @@ struct Simulator::Impl {
     SUNContext_Free(&context);
   }
 
-  static int plant_rhs(sunrealtype, N_Vector y, N_Vector ydot, void* user) {
+  /// [P] Eq. (1)-(4) with the disturbances at t; with motor lag also dw_i/dt = (w_cmd,i - w_i) / tau.
+  static int plant_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
     const Impl& self = *static_cast<const Impl*>(user);
-    const PlantState<double> x = PlantState<double>::unpack(Eigen::Map<const Packed>(N_VGetArrayPointer(y)));
-    const Packed dx = derivative(self.scenario.vehicle, self.plant_mixer, x, self.input).pack();
-    Eigen::Map<Packed>(N_VGetArrayPointer(ydot)) = dx;
-    return all_finite(dx) ? 0 : 1;  // > 0: recoverable, CVODE retries with a smaller step
+    const double* in = N_VGetArrayPointer(y);
+    double* out = N_VGetArrayPointer(ydot);
+    const Disturbances& d = self.scenario.disturbance;
+    PlantInput<double> u = self.input;
+    u.dv_W += d.force_W.smooth_at(t);
+    u.M_d_B += d.torque_B.smooth_at(t);
+    bool finite = true;
+    if (self.scenario.motor) {
+      const Eigen::Map<const Vec4<double>> w(in + plant_size);
+      Eigen::Map<Vec4<double>> dw(out + plant_size);
+      dw = (self.input.rotor_speed_radps - w) / self.scenario.motor->time_constant_s;
+      u.rotor_speed_radps = w;
+      finite = all_finite(dw);
+    }
+    const PlantState<double> x = PlantState<double>::unpack(Eigen::Map<const Packed>(in));
+    Eigen::Map<Packed> dx(out);
+    dx = derivative(self.scenario.vehicle, self.plant_mixer, x, u).pack();
+    return finite && all_finite(dx) ? 0 : 1;  // > 0: recoverable, CVODE retries with a smaller step
   }
 
   static void capture_error(int, const char* module, const char* function, char* msg, void* user) {
@@ -124,7 +190,15 @@ struct Simulator::Impl {
   PlantState<double> state() const {
     return PlantState<double>::unpack(Eigen::Map<const Packed>(N_VGetArrayPointer(y)));
   }
-  void set_state(const PlantState<double>& x) { Eigen::Map<Packed>(N_VGetArrayPointer(y)) = x.pack(); }
+  /// The plant's rotor speeds: its states with motor lag, else the command held over this period.
+  Vec4<double> rotor_speeds() const {
+    return scenario.motor ? Vec4<double>(Eigen::Map<const Vec4<double>>(N_VGetArrayPointer(y) + plant_size))
+                          : input.rotor_speed_radps;
+  }
+  void set_initial_state() {
+    Eigen::Map<Packed>(N_VGetArrayPointer(y)) = scenario.initial_state.pack();
+    if (scenario.motor) Eigen::Map<Vec4<double>>(N_VGetArrayPointer(y) + plant_size) = scenario.motor->initial_speed_radps;
+  }
 
   /// CVodeReInit resets CVODE's counters, so they are added up after every segment.
   void add_stats(SolverStats& total) const {
@@ -149,35 +223,100 @@ struct Simulator::Impl {
   /// multistep history is restarted there.
   bool integrate_segment(double t0, double t1, RunResult& r) {
     if (CVodeReInit(cvode, t0, y) != CV_SUCCESS || CVodeSetStopTime(cvode, t1) != CV_SUCCESS)
-      return fail(r, t0, std::string("CVODE re-initialisation failed: ") + last_error);
+      return fail(r, Fault::integrator, t0, std::string("CVODE re-initialisation failed: ") + last_error);
     sunrealtype t_reached = t0;
     const int flag = CVode(cvode, t1, y, &t_reached, CV_NORMAL);
     add_stats(r.stats);
-    if (flag < 0) return fail(r, t_reached, flag_name(flag) + ": " + last_error);
+    if (flag < 0) return fail(r, Fault::integrator, t_reached, flag_name(flag) + ": " + last_error);
     const PlantState<double> x = state();
-    if (!all_finite(x.pack())) return fail(r, t1, "the state is not finite");
-    if (euler_singular(x.euler.y())) return fail(r, t1, "the pitch angle reached the Euler-angle singularity");
+    if (!all_finite(x.pack()) || !all_finite(rotor_speeds()))
+      return fail(r, Fault::non_finite_state, t1, "the state is not finite");
+    if (attitude_singular(scenario.limits, x.euler.y()))
+      return fail(r, Fault::euler_singularity, t1, "the pitch angle reached the Euler-angle singularity");
     return true;
   }
 
-  /// One control period [t0, t1): rotor speeds held, split at every disturbance breakpoint inside it.
+  /// A rotor command as the plant's motors deliver it: within the plant's own limits, which may differ
+  /// from the limits of the controller's model.
+  Vec4<double> within_plant_limits(const Vec4<double>& w) const {
+    return w.cwiseMax(scenario.vehicle.rotor_speed_min_radps).cwiseMin(scenario.vehicle.rotor_speed_max_radps);
+  }
+
+  /// The next step time of either disturbance strictly after t, or +infinity.
+  double next_breakpoint_after(double t) const noexcept {
+    const Disturbances& d = scenario.disturbance;
+    return std::min(d.force_W.next_breakpoint_after(t), d.torque_B.next_breakpoint_after(t));
+  }
+
+  /// One control period [t0, t1): rotor command held (within the plant's own limits), split at every
+  /// disturbance step inside it.
   bool integrate_period(double t0, double t1, const Vec4<double>& rotor_speed_radps, RunResult& r) {
-    input.rotor_speed_radps = rotor_speed_radps;
+    input.rotor_speed_radps = within_plant_limits(rotor_speed_radps);
     for (double t = t0; t < t1;) {
-      const double t_next = std::min(t1, scenario.disturbance.next_breakpoint_after(t));
-      input.dv_W = scenario.disturbance.at(t);
+      const double t_next = std::min(t1, next_breakpoint_after(t));
+      input.dv_W = scenario.disturbance.force_W.held_at(t);
+      input.M_d_B = scenario.disturbance.torque_B.held_at(t);
       if (!integrate_segment(t, t_next, r)) return false;
       t = t_next;
     }
     return true;
   }
 
-  static bool fail(RunResult& r, double t_s, const std::string& what) {
+  bool fail(RunResult& r, Fault cause, double t_s, const std::string& what) const {
     char when[64];
     std::snprintf(when, sizeof when, "at t = %.9g s: ", t_s);
     r.status = RunStatus::fault;
-    r.fault = when + what;
+    r.cause = cause;
+    r.fault_t_s = t_s;
+    r.fault_state = state();
+    r.fault = when + what + "; state " + state_text(r.fault_state);
     return false;
+  }
+
+  /// The safety limits on the state at a sample; false (and the fault) when one is broken.
+  bool within_limits(double t, const PlantState<double>& x, RunResult& r) const {
+    const SafetyLimits& l = scenario.limits;
+    const double z = x.p_W.z();
+    if (l.altitude_min_m && z < *l.altitude_min_m)
+      return fail(r, Fault::altitude_limit, t, format("altitude z = %.9g m is below the limit %g m", z, *l.altitude_min_m));
+    if (l.altitude_max_m && z > *l.altitude_max_m)
+      return fail(r, Fault::altitude_limit, t, format("altitude z = %.9g m is above the limit %g m", z, *l.altitude_max_m));
+    const double tilt = tilt_rad(x.euler);
+    if (l.tilt_max_rad && tilt > *l.tilt_max_rad)
+      return fail(r, Fault::tilt_limit, t, format("tilt %.9g rad exceeds the limit %g rad", tilt, *l.tilt_max_rad));
+    return true;
+  }
+
+  /// How long the rotors have been saturated without a break, on the control grid.
+  struct SaturationClock {
+    bool running = false;
+    double since_s = 0;
+  };
+  bool saturation_within_limit(double t, const CascadeOutput<double>& u, SaturationClock& clock, RunResult& r) const {
+    const std::optional<double>& limit = scenario.limits.saturation_max_s;
+    const VehicleParams<double>& model = scenario.controller.model;
+    if (!limit) return true;
+    if (!rotors_at_limits(u.mixer, model.rotor_speed_min_radps, model.rotor_speed_max_radps, rotor_limit_tolerance_radps)) {
+      clock.running = false;
+      return true;
+    }
+    if (!clock.running) clock = {true, t};
+    // The commands of sample k are held over [t_k, t_k+1): by t_k+1 they will have been saturated this long.
+    const double held_s = t + 1.0 / scenario.control_rate_hz - clock.since_s;
+    if (held_s > *limit)
+      return fail(r, Fault::rotor_saturation, t,
+                  format("the rotors have been at their limits for %.9g s, longer than the limit %g s", held_s, *limit));
+    return true;
+  }
+
+  /// The state the controller is given: the plant's, plus the scenario's sensor noise.
+  static PlantState<double> measure(const PlantState<double>& x, const SensorNoise& noise, NormalSource& normal) noexcept {
+    PlantState<double> m = x;
+    m.p_W += normal.next(noise.position_m);
+    m.v_W += normal.next(noise.velocity_mps);
+    m.euler += normal.next(noise.attitude_rad);
+    m.w_B += normal.next(noise.rate_radps);
+    return m;
   }
 
   RunResult run(SampleObserver& observer) {
@@ -187,21 +326,27 @@ struct Simulator::Impl {
     const long long n = control_steps(scenario);
     const Reference<double>& reference = as_reference(scenario.reference);
     Controller<double> controller(scenario.kind, scenario.controller);
-    set_state(scenario.initial_state);
+    NormalSource normal(scenario.noise ? scenario.noise->seed : 0);
+    SaturationClock saturation;
+    set_initial_state();
     for (long long k = 0; k <= n; ++k) {
       const double t = double(k) / rate;  // never accumulated
       const PlantState<double> x = state();
+      const PlantState<double> measured = scenario.noise ? measure(x, *scenario.noise, normal) : x;
       const ReferenceSample<double> ref = reference.sample(t);
-      if (controller.update(ref, x, dt_s) != StepResult::ok) {
-        fail(r, t, "the controller rejected its input");
+      if (controller.update(ref, measured, dt_s) != StepResult::ok) {
+        fail(r, Fault::controller_rejected, t, "the controller rejected its input");
         break;
       }
-      const Vec3<double> dv = scenario.disturbance.at(t);
+      const Vec3<double> dv = scenario.disturbance.force_W.at(t), dtau = scenario.disturbance.torque_B.at(t);
+      const Vec4<double> rotors =
+          scenario.motor ? rotor_speeds() : within_plant_limits(controller.output().mixer.rotor_speed_radps);
       r.t_end_s = t;
-      if (!observer.on_sample({k, t, ref, x, controller.output(), dv})) {
+      if (!observer.on_sample({k, t, ref, x, measured, controller.output(), dv, dtau, rotors})) {
         r.status = RunStatus::stopped;
         break;
       }
+      if (!within_limits(t, x, r) || !saturation_within_limit(t, controller.output(), saturation, r)) break;
       if (k == n || !integrate_period(t, double(k + 1) / rate, controller.output().mixer.rotor_speed_radps, r)) break;
     }
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

@@ -118,9 +118,15 @@ void write_summary_json(BufferedWriter& out, const RunSummary& s) {
   put_json_string(out, controller_name(s.scenario.kind));
   key(out, "status");
   put_json_string(out, status_name(s.result.status));
+  const bool failed = s.result.status == RunStatus::fault;
   key(out, "fault");
-  if (s.result.status == RunStatus::fault) put_json_string(out, s.result.fault);
+  if (failed) put_json_string(out, s.result.fault);
   else out.put("null");
+  key(out, "fault_cause");
+  if (failed) put_json_string(out, fault_name(s.result.cause));
+  else out.put("null");
+  key(out, "fault_t_s");
+  put_json_number(out, failed ? std::optional<double>(s.result.fault_t_s) : std::nullopt);
   key(out, "t_end_s").put(s.result.t_end_s);
   key(out, "samples").put(s.metrics.samples);
   key(out, "control_rate_hz").put(s.scenario.control_rate_hz);
@@ -130,6 +136,9 @@ void write_summary_json(BufferedWriter& out, const RunSummary& s) {
   put_json_string(out, method_name(s.scenario.method));
   key(out, "rtol").put(s.scenario.rtol);
   key(out, "atol").put(s.scenario.atol);
+  key(out, "noise_seed");
+  if (s.scenario.noise) out.put(std::string_view(std::to_string(s.scenario.noise->seed)));
+  else out.put("null");
   key(out, "wall_time_s").put(s.result.wall_s);
   key(out, "metrics").put('{');
   const char* sep = "\n    ";

@@ -5,6 +5,7 @@ bioquad_add_test(test_sim
   test_end_to_end.cpp
   test_metrics.cpp
   test_output.cpp
+  test_scenario_file.cpp
   test_simulator.cpp)
 target_link_libraries(test_sim PRIVATE bioquad_simcore)
 target_compile_definitions(test_sim PRIVATE BIOQUAD_SIM_EXE="$<TARGET_FILE:bioquad_sim>")
@@ -14,6 +15,19 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 # Bad input, success, standard output, the summary JSON and Ctrl-C, through the executable.
 add_test(NAME sim_cli COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py $<TARGET_FILE:bioquad_sim>)
+
+# Scenario files: the bad files and flags, a fault of each kind, determinism with noise, the dump.
+set(scenario_examples ${PROJECT_SOURCE_DIR}/examples/scenarios)
+add_test(NAME sim_scenarios
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_scenarios.py $<TARGET_FILE:bioquad_sim>
+                 ${scenario_examples})
+
+# Every example scenario file runs (1 s of it).
+file(GLOB example_files CONFIGURE_DEPENDS ${scenario_examples}/*.toml)
+foreach(example ${example_files})
+  get_filename_component(name ${example} NAME_WE)
+  add_test(NAME sim_example_${name} COMMAND bioquad_sim --scenario ${example} --duration 1 --quiet)
+endforeach()
 
 # scripts/plot.py renders simulator output: each scenario, and two controllers overlaid. The CSVs come
 # from fixture tests, so the plots run after (and only after) the simulator produced them.

@@ -25,7 +25,7 @@ using bioquad::sim::test::split;
 const std::vector<std::string> required_columns = split(
     "t,x_d,y_d,z_d,x,y,z,vx,vy,vz,phi,theta,psi,p,q,r,vx_c,vy_c,vz_c,ax_c,ay_c,az_c,phi_c,theta_c,psi_c,"
     "p_c,q_c,r_c,thrust,tau_x,tau_y,tau_z,w1,w2,w3,w4,dv_x,dv_y,dv_z,E_px,E_py,E_pz,E_vx,E_vy,E_vz,"
-    "E_sx,E_sy,E_sz,S_x,S_y,S_z",
+    "E_sx,E_sy,E_sz,S_x,S_y,S_z,dtau_x,dtau_y,dtau_z,wp1,wp2,wp3,wp4",
     ',');
 
 class SimEndToEnd : public ::testing::Test {
@@ -56,7 +56,7 @@ fs::path SimEndToEnd::dir;
 void expect_schema(const CsvFile& f, const std::string& scenario, double duration_s, double log_rate_hz) {
   EXPECT_EQ(f.header, required_columns);
   for (const char* key : {"bioquad_version", "scenario", "controller", "control_rate_hz", "log_rate_hz", "rtol",
-                          "atol", "duration_s", "integrator", "disturbance", "reference", "initial_state.p_W",
+                          "atol", "duration_s", "integrator", "disturbance.force_W", "disturbance.torque_B", "reference", "initial_state.p_W",
                           "vehicle.mass_kg", "vehicle.inertia_kgm2", "vehicle.rotor_speed_max_radps",
                           "controller.model.mass_kg", "controller.position.k_P",
                           "controller.position.velocity_filter.B",
@@ -85,7 +85,7 @@ TEST_F(SimEndToEnd, UndisturbedTwoSeconds) {
   ASSERT_EQ(sim("--scenario undisturbed --duration 2 --out " + path("u.csv")), 0);
   const CsvFile f = read_csv(path("u.csv"));
   expect_schema(f, "undisturbed", 2, 100);
-  EXPECT_EQ(f.meta.at("disturbance"), "none");
+  EXPECT_EQ(f.meta.at("disturbance.force_W"), "none");
   // [P] Sec. 4.1: starts at [0 0 -8] at rest, reference at [0 8 -8]; it moves toward the reference.
   EXPECT_EQ(f.at(0, "x"), 0);
   EXPECT_EQ(f.at(0, "y_d"), 8);

@@ -74,14 +74,14 @@ TEST(SimCore, SamplesLandExactlyOnTheControlGrid) {
 TEST(SimCore, DisturbanceBreakpointInsideAPeriodSplitsTheHold) {
   // GIVEN a 1 N disturbance step at t = 0.25 ms, inside control period [0.2, 0.3) ms
   Scenario s = short_disturbed(0.001);
-  s.disturbance.steps = {{0.25e-3, {1.0, -1.0, 0.5}}};
+  s.disturbance.force_W.steps = {{0.25e-3, {1.0, -1.0, 0.5}}};
   Recorder rec;
   const RunResult r = Simulator(s).run(rec);
   ASSERT_EQ(r.status, RunStatus::complete) << r.fault;
   // THEN CVODE stops at the breakpoint too (one extra segment)
   EXPECT_EQ(r.stats.segments, 11);
   EXPECT_EQ(rec.samples[2].dv_W, Vec3<double>::Zero());
-  EXPECT_EQ(rec.samples[3].dv_W, s.disturbance.steps[0].dv_W);
+  EXPECT_EQ(rec.samples[3].dv_W, s.disturbance.force_W.steps[0].value);
   // AND an independent RK4 with the rotor speeds held and dv switched at 0.25 ms reproduces every state.
   for (std::size_t k = 0; k + 1 < rec.samples.size(); ++k) {
     const Recorded& a = rec.samples[k];
@@ -90,8 +90,8 @@ TEST(SimCore, DisturbanceBreakpointInsideAPeriodSplitsTheHold) {
     u.rotor_speed_radps = a.rotor_speed_radps;
     PlantState<double> x = a.state;
     for (double t = a.t_s; t < t1;) {
-      const double t_next = std::min(t1, s.disturbance.next_breakpoint_after(t));
-      u.dv_W = s.disturbance.at(t);
+      const double t_next = std::min(t1, s.disturbance.force_W.next_breakpoint_after(t));
+      u.dv_W = s.disturbance.force_W.at(t);
       x = rk4(s, x, u, t, t_next, 8);
       t = t_next;
     }
@@ -134,10 +134,10 @@ TEST(SimCore, RunsAreRepeatable) {
 }
 
 TEST(SimCore, CvodeFailureEndsTheRunWithItsFlagName) {
-  // GIVEN tolerances below what double precision can deliver (the CLI refuses them; the core reports)
+  // GIVEN tolerances below what double precision can deliver (validate() refuses them; the core reports)
   Scenario s = short_disturbed(0.01);
   s.rtol = s.atol = 1e-300;
-  ASSERT_FALSE(validate(s));
+  ASSERT_TRUE(validate(s));
   Recorder rec;
   const RunResult r = Simulator(s).run(rec);
   // THEN the run ends at the first sample as a fault naming the time and CVODE's flag
@@ -145,6 +145,7 @@ TEST(SimCore, CvodeFailureEndsTheRunWithItsFlagName) {
   EXPECT_EQ(rec.samples.size(), 1u);
   EXPECT_EQ(r.t_end_s, 0);
   EXPECT_NE(r.fault.find("at t = 0 s: CV_TOO_MUCH_ACC"), std::string::npos) << r.fault;
+  EXPECT_EQ(r.cause, Fault::integrator);
   EXPECT_EQ(r.fault.find('\n'), std::string::npos) << r.fault;
 }
 
@@ -162,6 +163,7 @@ TEST(SimCore, ControllerRejectionEndsTheRun) {
   EXPECT_EQ(r.status, RunStatus::fault);
   EXPECT_TRUE(rec.samples.empty());
   EXPECT_NE(r.fault.find("controller rejected"), std::string::npos) << r.fault;
+  EXPECT_EQ(r.cause, Fault::controller_rejected);
 }
 
 TEST(SimCore, AnObserverCanStopTheRun) {

@@ -15,7 +15,7 @@ struct MetricsConfig {
   double settle_radius_m = 0.1;       ///< radius of the tracking tube [m]
   double rotor_speed_min_radps = 0;   ///< limits the mixer clips to (the controller's model)
   double rotor_speed_max_radps = 0;
-  double rotor_limit_tolerance_radps = 1e-9;
+  double rotor_limit_tolerance_radps = bioquad::sim::rotor_limit_tolerance_radps;
   double drag_coeff = 0;              ///< the plant's k_tau, for the rotor power [N m s^2/rad^2]
   double torque_deadband_Nm = 1e-9;   ///< torque increments at or below this are not counted as reversals
   Vec3<double> v_initial_W = Vec3<double>::Zero();  ///< velocity before t = 0, the command "before" the first

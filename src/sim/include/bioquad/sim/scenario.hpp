@@ -1,10 +1,14 @@
 #pragma once
 /// @file scenario.hpp
-/// A simulation scenario: plant, controller, initial state, reference, disturbance, durations and the
-/// integrator settings, as one plain struct. The built-in scenarios reproduce [P] Sec. 4.1 and 4.2.
+/// A simulation scenario: plant, controller (with its own model of the plant), initial state, reference,
+/// disturbances, sensor noise, motor lag, safety limits, durations and the integrator settings, as one
+/// plain struct. Scenario files (docs/scenarios.md) and the built-in scenarios, which reproduce [P]
+/// Sec. 4.1 and 4.2, are read into it by scenario_file.hpp.
 
 #include <bioquad/bioquad.hpp>
+#include <bioquad/sim/references.hpp>
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -13,28 +17,84 @@
 
 namespace bioquad::sim {
 
-/// From t_s on (until the next step), the disturbance force is dv_W [N].
+/// From t_s on (until the next step), the step term is `value`.
 struct DisturbanceStep {
   double t_s = 0;
-  Vec3<double> dv_W = Vec3<double>::Zero();
+  Vec3<double> value = Vec3<double>::Zero();
 };
 
-/// dv(t) of [P] Eq. (1): piecewise constant, zero before the first step, right-continuous at each step.
-struct Disturbance {
-  std::vector<DisturbanceStep> steps;  ///< strictly increasing t_s
+/// amplitude sin(2 pi frequency_hz t + phase_rad), element-wise.
+struct DisturbanceSinusoid {
+  Vec3<double> amplitude = Vec3<double>::Zero();
+  double frequency_hz = 0;
+  double phase_rad = 0;
+};
 
-  Vec3<double> at(double t_s) const noexcept;
-  /// The first breakpoint strictly after t_s, or +infinity.
+/// A 1-cos gust: peak (1 - cos(2 pi (t - t_s) / duration_s)) / 2 on [t_s, t_s + duration_s], 0 outside.
+/// Value and slope are continuous, so it needs no breakpoint.
+struct DisturbanceGust {
+  double t_s = 0;
+  double duration_s = 0;
+  Vec3<double> peak = Vec3<double>::Zero();
+};
+
+/// One disturbance input, a force in W [N] or a torque in B [N m]: the sum of its terms.
+struct Disturbance {
+  Vec3<double> constant = Vec3<double>::Zero();
+  std::vector<DisturbanceStep> steps;  ///< strictly increasing t_s; zero before the first, right-continuous
+  std::vector<DisturbanceSinusoid> sinusoids;
+  std::vector<DisturbanceGust> gusts;
+
+  Vec3<double> at(double t_s) const noexcept { return held_at(t_s) + smooth_at(t_s); }
+  /// The constant and the step level: constant between breakpoints.
+  Vec3<double> held_at(double t_s) const noexcept;
+  /// The sinusoids and gusts: continuous in t, evaluated inside the integrator.
+  Vec3<double> smooth_at(double t_s) const noexcept;
+  /// The first step time strictly after t_s, or +infinity.
   double next_breakpoint_after(double t_s) const noexcept;
-  /// One line for the CSV metadata and --list, e.g. "none" or "dv_W [N] from t [s]: 20 (0.2 0.2 0.15); ...".
+  bool none() const noexcept;
+  /// One line for the CSV metadata, e.g. "none" or "steps from t [s]: 20 (0.2 0.2 0.15); 40 (...)".
   std::string describe() const;
+};
+
+struct Disturbances {
+  Disturbance force_W;   ///< dv of [P] Eq. (1) [N], world frame
+  Disturbance torque_B;  ///< M_d of [P] Eq. (1) [N m], body frame
+};
+
+/// Gaussian noise on what the controller measures: x_measured = x + sigma n, n ~ N(0, 1) per axis, drawn
+/// at every control sample from one generator seeded with `seed` (deterministic; noise.hpp).
+struct SensorNoise {
+  std::uint64_t seed = 0;
+  Vec3<double> position_m = Vec3<double>::Zero();    ///< standard deviation of p_W per axis [m]
+  Vec3<double> velocity_mps = Vec3<double>::Zero();  ///< of v_W [m/s]
+  Vec3<double> attitude_rad = Vec3<double>::Zero();  ///< of (phi, theta, psi) [rad]
+  Vec3<double> rate_radps = Vec3<double>::Zero();    ///< of w_B [rad/s]
+};
+
+/// First-order rotor dynamics, dw_i/dt = (w_cmd,i - w_i) / time_constant_s: the rotor speeds become
+/// states of the integrator.
+struct MotorLag {
+  double time_constant_s = 0;
+  Vec4<double> initial_speed_radps = Vec4<double>::Zero();  ///< rotor speeds at t = 0
+};
+
+/// Where a run is stopped as a fault (each optional: absent means no limit).
+struct SafetyLimits {
+  std::optional<double> altitude_min_m;    ///< z of p_W below this [m]
+  std::optional<double> altitude_max_m;    ///< z above this [m]
+  std::optional<double> tilt_max_rad;      ///< acos(cos phi cos theta) above this [rad]
+  std::optional<double> saturation_max_s;  ///< the rotors at their limits for longer than this [s]
+  /// The attitude counts as singular when cos(theta) <= sin(margin); absent: cos(theta) <= 1e-6
+  /// (bioquad::Constants<double>::singularity_cos()).
+  std::optional<double> euler_margin_rad;
 };
 
 /// CVODE linear multistep family (docs/simulator.md, "Integrator").
 enum class Method { bdf, adams };
 const char* method_name(Method m) noexcept;
 
-using ReferenceVariant = std::variant<Helix<double>, Hover<double>>;
+using ReferenceVariant = std::variant<Helix<double>, Hover<double>, Step, Waypoints>;
 const Reference<double>& as_reference(const ReferenceVariant& r) noexcept;
 
 struct Scenario {
@@ -45,7 +105,10 @@ struct Scenario {
   ControllerKind kind;
   PlantState<double> initial_state;
   ReferenceVariant reference;
-  Disturbance disturbance;
+  Disturbances disturbance;
+  std::optional<SensorNoise> noise;  ///< none: the controller measures the exact state
+  std::optional<MotorLag> motor;     ///< none: the rotors follow their commands at once
+  SafetyLimits limits;
   double duration_s = 0;
   double control_rate_hz = 0;
   double log_rate_hz = 0;
@@ -54,6 +117,17 @@ struct Scenario {
   double atol = 0;
 };
 
+/// Accepted ranges, shared by validate() and the command-line flags that override these values.
+struct Range {
+  double lo, hi;
+  bool contains(double x) const noexcept { return x >= lo && x <= hi; }  // false for NaN
+};
+inline constexpr Range duration_range{1e-6, 1e6};         ///< duration_s [s]
+inline constexpr Range control_rate_range{1, 1e6};        ///< control_rate_hz [Hz]
+inline constexpr Range log_rate_range{1e-3, 1e6};         ///< log_rate_hz [Hz]
+inline constexpr Range rtol_range{1e-14, 0.1};            ///< below 1e-14 CVODE cannot deliver in double
+inline constexpr Range atol_range{1e-16, 1};
+
 /// Default CSV rate [Hz]; a 100 s run writes 10,001 rows.
 inline constexpr double default_log_rate_hz = 100;
 /// Integrator defaults, chosen by measurement (docs/simulator.md, "Integrator").
@@ -61,13 +135,28 @@ inline constexpr Method default_method = Method::adams;
 inline constexpr double default_rtol = 1e-8;
 inline constexpr double default_atol = 1e-10;
 
+/// A value a scenario cannot run with: its key in the file schema (docs/scenarios.md), e.g.
+/// "vehicle.mass_kg" or "reference.waypoints[2].t_s", and why.
+struct ScenarioError {
+  std::string key;
+  std::string message;
+  std::string what() const { return key + ": " + message; }
+};
+
 /// The names of the built-in scenarios, in --list order.
 std::vector<std::string_view> scenario_names();
-/// A built-in scenario by name, or nullopt.
+/// A built-in scenario by name (read from its embedded file by the loader of scenario_file.hpp), or nullopt.
 std::optional<Scenario> builtin_scenario(std::string_view name);
 
-/// Why a scenario cannot run (first problem found), or nullopt when it can.
-std::optional<std::string> validate(const Scenario& s);
+/// Why a scenario cannot run (the first problem found), or nullopt when it can.
+std::optional<ScenarioError> validate(const Scenario& s);
+
+/// The tilt, acos(cos phi cos theta): the angle between the body and the world z axes [rad].
+double tilt_rad(const Vec3<double>& euler) noexcept;
+/// True at or past the Euler-angle singularity by the limits' margin: cos(theta) <= sin(margin), or
+/// <= 1e-6 without one. Unlike bioquad::euler_singular (|cos theta| small) it also catches a pitch that
+/// stepped over pi/2 between two checks.
+bool attitude_singular(const SafetyLimits& limits, double theta) noexcept;
 
 /// Number of control periods: duration_s * control_rate_hz, rounded (validate() ensures it is whole).
 long long control_steps(const Scenario& s) noexcept;

@@ -14,15 +14,24 @@
 namespace bioquad::sim {
 
 /// What the simulator knows at control sample k, t_k = k / control_rate_hz. The commands in `control`
-/// are applied over [t_k, t_k+1); `dv_W` is the disturbance at t_k.
+/// are applied over [t_k, t_k+1); `dv_W` and `dtau_B` are the disturbances at t_k.
 struct Sample {
   long long k;
   double t_s;
   const ReferenceSample<double>& reference;
-  const PlantState<double>& state;
+  const PlantState<double>& state;     ///< the plant's state
+  const PlantState<double>& measured;  ///< what the controller was given: the state plus sensor noise
   const CascadeOutput<double>& control;
-  const Vec3<double>& dv_W;
+  const Vec3<double>& dv_W;            ///< force disturbance [N]
+  const Vec3<double>& dtau_B;          ///< torque disturbance [N m]
+  const Vec4<double>& rotor_speed_radps;  ///< the plant's rotor speeds at t_k (with motor lag, its states)
 };
+
+/// The rotors count as saturated when the mixer reports saturation or a speed is within `tolerance` of a
+/// limit (the metric time_at_rotor_limits_s and the saturation fault use this one definition).
+bool rotors_at_limits(const MixerOutput<double>& m, double min_radps, double max_radps, double tolerance) noexcept;
+/// The tolerance the simulator's saturation fault uses [rad/s].
+inline constexpr double rotor_limit_tolerance_radps = 1e-9;
 
 /// Receives every control sample (CSV writer, metrics, progress). Returning false stops the run.
 class SampleObserver {
@@ -62,15 +71,34 @@ struct SolverStats {
 
 enum class RunStatus {
   complete,  ///< every sample up to duration_s was delivered
-  fault,     ///< CVODE failed, the state left the model's domain, or the controller rejected it
+  fault,     ///< the run could not go on (see Fault)
   stopped,   ///< an observer asked to stop
 };
 const char* status_name(RunStatus s) noexcept;
 
+/// Why a run ended as a fault. The first four mean the simulation itself could not go on; the last
+/// three, that the vehicle broke a safety limit of the scenario (SafetyLimits).
+enum class Fault {
+  none,
+  integrator,           ///< CVODE returned an error
+  non_finite_state,     ///< the state became NaN or Inf
+  euler_singularity,    ///< the pitch reached the ZYX singularity (SafetyLimits::euler_margin_rad)
+  controller_rejected,  ///< the controller refused its input (bioquad::StepResult)
+  altitude_limit,
+  tilt_limit,
+  rotor_saturation,     ///< the rotors stayed at their limits longer than SafetyLimits::saturation_max_s
+};
+const char* fault_name(Fault f) noexcept;
+/// True for the faults that are a scenario's safety limit rather than a failure of the simulation.
+bool is_safety_limit(Fault f) noexcept;
+
 struct RunResult {
   RunStatus status = RunStatus::complete;
   double t_end_s = 0;  ///< time of the last sample delivered to the observer
-  std::string fault;   ///< what went wrong (fault only)
+  Fault cause = Fault::none;
+  double fault_t_s = 0;                  ///< when the fault was found (fault only)
+  PlantState<double> fault_state;        ///< the plant's state then (fault only)
+  std::string fault;   ///< one line: "at t = ... s: <what>; state p_W = (...) ..." (fault only)
   SolverStats stats;
   double wall_s = 0;   ///< wall-clock time of run()
 };

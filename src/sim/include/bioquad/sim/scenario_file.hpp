@@ -1,0 +1,46 @@
+#pragma once
+/// @file scenario_file.hpp
+/// Scenario files: TOML (toml++), schema version 1, documented in docs/scenarios.md. The built-in
+/// scenarios are embedded files read by the same loader.
+
+#include <bioquad/sim/scenario.hpp>
+
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace bioquad::sim {
+
+/// The schema version this loader reads (the file's required `schema_version` key).
+inline constexpr long long scenario_schema_version = 1;
+
+struct SourceLocation {
+  unsigned line = 0;  ///< 1-based; 0 when unknown
+  unsigned column = 0;
+};
+
+/// A scenario read from a file, with where each key it read was written.
+struct LoadedScenario {
+  Scenario scenario;
+  std::string origin;                          ///< the path, or "builtin:NAME"
+  std::map<std::string, SourceLocation> keys;  ///< schema path -> location, for every key the file sets
+
+  /// One line "origin:line:column: key: message". A key the file does not set is located at the nearest
+  /// enclosing table the file does set (or at the file itself).
+  std::string locate(const ScenarioError& e) const;
+};
+
+/// Parses TOML text and validates the scenario it describes. `origin` names it in messages and
+/// `default_name` is the scenario's name unless the file sets `name`. On failure returns nullopt and
+/// sets `error` to one line "origin:line:column: key: message". Never throws on bad input.
+std::optional<LoadedScenario> parse_scenario(std::string_view toml, const std::string& origin,
+                                             const std::string& default_name, std::string& error);
+
+/// Reads a regular file and parses it; the default name is the file name without its extension.
+std::optional<LoadedScenario> load_scenario_file(const std::string& path, std::string& error);
+
+/// The embedded file of a built-in scenario (what --dump-scenario prints), or nullopt.
+std::optional<std::string> builtin_scenario_text(std::string_view name);
+
+}  // namespace bioquad::sim
