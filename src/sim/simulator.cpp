@@ -60,6 +60,15 @@ std::string format(const char* fmt, double a, double b) {
 
 }  // namespace
 
+const char* restart_name(Restart r) noexcept {
+  switch (r) {
+    case Restart::reinit: return "reinit";
+    case Restart::reinit_last_step: return "reinit_last_step";
+    case Restart::keep_history: return "keep_history";
+  }
+  return "unknown";
+}
+
 const char* status_name(RunStatus s) noexcept {
   switch (s) {
     case RunStatus::complete: return "complete";
@@ -196,37 +205,55 @@ struct Simulator::Impl {
                           : input.rotor_speed_radps;
   }
   void set_initial_state() {
+    history_valid = false;
+    next_initial_step_s = 0;
     Eigen::Map<Packed>(N_VGetArrayPointer(y)) = scenario.initial_state.pack();
     if (scenario.motor) Eigen::Map<Vec4<double>>(N_VGetArrayPointer(y) + plant_size) = scenario.motor->initial_speed_radps;
   }
 
-  /// CVodeReInit resets CVODE's counters, so they are added up after every segment.
-  void add_stats(SolverStats& total) const {
-    long steps = 0, rhs = 0, err_fails = 0, conv_fails = 0, lin_rhs = 0, jac = 0;
-    CVodeGetNumSteps(cvode, &steps);
-    CVodeGetNumRhsEvals(cvode, &rhs);
-    CVodeGetNumErrTestFails(cvode, &err_fails);
-    CVodeGetNumNonlinSolvConvFails(cvode, &conv_fails);
+  /// CVODE's counters are cumulative from the last CVodeReInit (which zeroes them): each segment adds
+  /// what is new since the previous one. Order: steps, RHS, error-test fails, convergence fails, RHS of
+  /// the difference-quotient Jacobian, Jacobians.
+  long counted[6] = {0, 0, 0, 0, 0, 0};
+  void add_stats(SolverStats& total) {
+    long c[6] = {0, 0, 0, 0, 0, 0};
+    CVodeGetNumSteps(cvode, &c[0]);
+    CVodeGetNumRhsEvals(cvode, &c[1]);
+    CVodeGetNumErrTestFails(cvode, &c[2]);
+    CVodeGetNumNonlinSolvConvFails(cvode, &c[3]);
     if (scenario.method == Method::bdf) {
-      CVodeGetNumLinRhsEvals(cvode, &lin_rhs);
-      CVodeGetNumJacEvals(cvode, &jac);
+      CVodeGetNumLinRhsEvals(cvode, &c[4]);
+      CVodeGetNumJacEvals(cvode, &c[5]);
     }
     ++total.segments;
-    total.steps += steps;
-    total.rhs_evals += rhs + lin_rhs;
-    total.err_test_fails += err_fails;
-    total.nonlin_conv_fails += conv_fails;
-    total.jac_evals += jac;
+    total.steps += c[0] - counted[0];
+    total.rhs_evals += c[1] - counted[1] + c[4] - counted[4];
+    total.err_test_fails += c[2] - counted[2];
+    total.nonlin_conv_fails += c[3] - counted[3];
+    total.jac_evals += c[5] - counted[5];
+    std::copy(std::begin(c), std::end(c), std::begin(counted));
   }
 
-  /// Integrates from t0 to exactly t1 with the current input held; the inputs jump at t0, so the
-  /// multistep history is restarted there.
+  Restart restart = default_restart;
+  bool history_valid = false;       ///< CVODE has integrated up to the current state (keep_history)
+  double next_initial_step_s = 0;   ///< reinit_last_step: the previous segment's last step; 0: estimate
+
+  /// Integrates from t0 to exactly t1 with the current input held. The inputs jump at t0: CVODE is
+  /// restarted there unless restart == keep_history (see Restart).
   bool integrate_segment(double t0, double t1, RunResult& r) {
-    if (CVodeReInit(cvode, t0, y) != CV_SUCCESS || CVodeSetStopTime(cvode, t1) != CV_SUCCESS)
+    bool ok = true;
+    if (restart != Restart::keep_history || !history_valid) {
+      ok = CVodeReInit(cvode, t0, y) == CV_SUCCESS &&
+           (restart != Restart::reinit_last_step || CVodeSetInitStep(cvode, next_initial_step_s) == CV_SUCCESS);
+      std::fill(std::begin(counted), std::end(counted), 0L);
+    }
+    if (!ok || CVodeSetStopTime(cvode, t1) != CV_SUCCESS)
       return fail(r, Fault::integrator, t0, std::string("CVODE re-initialisation failed: ") + last_error);
     sunrealtype t_reached = t0;
     const int flag = CVode(cvode, t1, y, &t_reached, CV_NORMAL);
     add_stats(r.stats);
+    history_valid = true;
+    if (restart == Restart::reinit_last_step) CVodeGetLastStep(cvode, &next_initial_step_s);
     if (flag < 0) return fail(r, Fault::integrator, t_reached, flag_name(flag) + ": " + last_error);
     const PlantState<double> x = state();
     if (!all_finite(x.pack()) || !all_finite(rotor_speeds()))
@@ -354,7 +381,9 @@ struct Simulator::Impl {
   }
 };
 
-Simulator::Simulator(const Scenario& scenario) : impl_(std::make_unique<Impl>(scenario)) {}
+Simulator::Simulator(const Scenario& scenario, Restart restart) : impl_(std::make_unique<Impl>(scenario)) {
+  impl_->restart = restart;
+}
 Simulator::~Simulator() = default;
 RunResult Simulator::run(SampleObserver& observer) { return impl_->run(observer); }
 

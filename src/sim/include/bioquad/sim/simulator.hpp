@@ -103,10 +103,20 @@ struct RunResult {
   double wall_s = 0;   ///< wall-clock time of run()
 };
 
+/// How CVODE is restarted at each control sample, where the held inputs jump. Measured against a
+/// tight-tolerance reference in docs/benchmarks.md ("CVODE"); the default follows from that table.
+enum class Restart {
+  reinit,            ///< CVodeReInit at every jump; CVODE estimates the first step every time
+  reinit_last_step,  ///< CVodeReInit, first step = the previous segment's last step (CVodeSetInitStep)
+  keep_history,      ///< no restart: the multistep history runs across the jump; only the error test sees it
+};
+const char* restart_name(Restart r) noexcept;
+inline constexpr Restart default_restart = Restart::reinit;
+
 class Simulator {
  public:
   /// The scenario must pass validate().
-  explicit Simulator(const Scenario& scenario);
+  explicit Simulator(const Scenario& scenario, Restart restart = default_restart);
   ~Simulator();
   Simulator(const Simulator&) = delete;
   Simulator& operator=(const Simulator&) = delete;
