@@ -13,6 +13,13 @@ option(BIOQUAD_BUILD_EXAMPLES "Build the examples"                         ${bio
 option(BIOQUAD_INSTALL        "Generate install rules and package config"  ${bioquad_IS_TOP})
 option(BIOQUAD_WERROR         "Treat warnings as errors in bioquad's own targets" ${bioquad_IS_TOP})
 option(BIOQUAD_BUILD_FIRMWARE_TESTS "Build and run the Cortex-M4F firmware under QEMU in ctest (needs arm-none-eabi, qemu-system-arm)" ${bioquad_IS_TOP})
+# The benchmark suite (bench/, docs/benchmarks.md): on by default when top-level and Google Benchmark is found.
+set(bioquad_BENCHMARKS_DEFAULT OFF)
+if(bioquad_IS_TOP)
+  find_package(benchmark QUIET)
+  set(bioquad_BENCHMARKS_DEFAULT ${benchmark_FOUND})
+endif()
+option(BIOQUAD_BUILD_BENCHMARKS "Build the Google Benchmark suite in bench/ (scripts/bench.sh)" ${bioquad_BENCHMARKS_DEFAULT})
 
 if(bioquad_IS_TOP AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   message(STATUS "bioquad: no build type given, defaulting to Release")
@@ -94,4 +101,9 @@ endif()
 if(BIOQUAD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(BIOQUAD_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
 endif()
