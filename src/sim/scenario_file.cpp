@@ -468,6 +468,19 @@ std::string syntax_error(const std::string& origin, const toml::parse_error& e) 
   return format_error(origin, {e.source().begin.line, e.source().begin.column}, "", "TOML syntax error: " + what);
 }
 
+/// Scenario files are ASCII. toml++ 3.3.0 (Debian 12) reaches __builtin_unreachable, i.e. undefined
+/// behaviour, when it classifies some non-ASCII characters (U+02FF in a number, U+FEBF after a backslash,
+/// U+0462 after a broken number: found by tests/fuzz); refusing every byte above 0x7F before toml++ reads
+/// the text keeps it on its ASCII paths. Returns where the first such byte is.
+std::optional<SourceLocation> first_non_ascii(std::string_view text) {
+  SourceLocation at{1, 1};
+  for (const char c : text) {
+    if (static_cast<unsigned char>(c) >= 0x80) return at;
+    at = c == '\n' ? SourceLocation{at.line + 1, 1} : SourceLocation{at.line, at.column + 1};
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::string LoadedScenario::locate(const ScenarioError& e) const {
@@ -483,6 +496,10 @@ std::optional<LoadedScenario> parse_scenario(std::string_view text, const std::s
   LoadedScenario loaded;
   loaded.origin = origin;
   loaded.scenario = defaults(default_name);
+  if (const auto at = first_non_ascii(text)) {
+    error = format_error(origin, *at, "", "a non-ASCII character: scenario files are ASCII (docs/scenarios.md)");
+    return std::nullopt;
+  }
   try {
     const toml::table root = toml::parse(text, origin);
     TableReader reader(root, "", loaded);

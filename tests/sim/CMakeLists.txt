@@ -22,6 +22,21 @@ add_test(NAME sim_scenarios
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_scenarios.py $<TARGET_FILE:bioquad_sim>
                  ${scenario_examples})
 
+# The scenario loader under libFuzzer, ASan and UBSan for 20 s (tests/fuzz), when clang is installed
+# (scripts/setup.sh installs clang and libclang-rt-14-dev).
+find_program(BIOQUAD_CLANGXX NAMES clang++ clang++-14)
+if(BIOQUAD_CLANGXX)
+  add_test(NAME fuzz_scenario
+           COMMAND ${CMAKE_COMMAND} -DCLANGXX=${BIOQUAD_CLANGXX} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/fuzz -DGENERATOR=${CMAKE_GENERATOR}
+                   -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM} -DSIM=$<TARGET_FILE:bioquad_sim> -DSECONDS=20
+                   -P ${PROJECT_SOURCE_DIR}/tests/fuzz/run_fuzz.cmake)
+  # Already built with ASan and UBSan: the asan preset does not run it again (CMakePresets.json).
+  set_tests_properties(fuzz_scenario PROPERTIES TIMEOUT 300 LABELS "fuzz;no_asan")
+else()
+  message(STATUS "bioquad: fuzz_scenario not built, clang++ not found (scripts/setup.sh installs it)")
+endif()
+
 # Every example scenario file runs (1 s of it).
 file(GLOB example_files CONFIGURE_DEPENDS ${scenario_examples}/*.toml)
 foreach(example ${example_files})

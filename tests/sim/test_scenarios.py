@@ -120,12 +120,17 @@ BAD_FILES = [
      ["initial_state.euler: the pitch 1.5708 rad is at or past the Euler-angle singularity"]),
     (ok_with("[vehicle]", "mass_kg =  # <-"), ["TOML syntax error"]),
     (ok_with("[vehicle]", "mass_kg = 1", "mass_kg = 2  # <-"), ["TOML syntax error"]),
-    (OK.replace("hover", "hov\xe9r"), ["unknown value"]),  # valid UTF-8, not a kind
+    # Found by tests/fuzz: toml++ 3.3.0 asserts on the first (in debug builds) and reaches
+    # __builtin_unreachable on non-ASCII characters like these; all must be plain errors.
+    (ok_with("[vehicle]", "inertia_kgm2 = [}  # <-"), ["TOML syntax error"]),
+    (ok_with("[vehicle]", "mass_kg = 0.18\u02ff  # <-"), ["a non-ASCII character: scenario files are ASCII"]),
+    (ok_with("description = \"\"\"a\\\ufebf\"\"\"  # <-"), ["a non-ASCII character"]),
+    (ok_with("# plus or minus: \u00b1  # <-"), ["a non-ASCII character"]),
 ]
 
 # Files that are not text at all, as bytes.
 BAD_BYTES = [
-    (b"schema_version = 1\n\xff\xfe\n", ["TOML syntax error"]),
+    (b"schema_version = 1\n\xff\xfe\n", [":2:1: a non-ASCII character"]),
     (b"schema_version = 1\n\x00\n", ["TOML syntax error"]),
 ]
 
