@@ -68,6 +68,7 @@ bool MetricsAccumulator::on_sample(const Sample& s) {
   m_.peak_velocity_command_mps = std::max(m_.peak_velocity_command_mps, v_c.norm());
   m_.peak_velocity_command_error_mps = std::max(m_.peak_velocity_command_error_mps, (v_c - s.reference.v_W).norm());
   m_.max_velocity_command_jump_mps = std::max(m_.max_velocity_command_jump_mps, (v_c - v_c_prev_).norm());
+  if (!first) velocity_command_variation_mps_ += (v_c - v_c_prev_).cwiseAbs().sum();
   v_c_prev_ = v_c;
   const double cos_tilt = std::cos(s.state.euler.x()) * std::cos(s.state.euler.y());
   m_.peak_tilt_rad = std::max(m_.peak_tilt_rad, std::acos(std::clamp(cos_tilt, -1.0, 1.0)));
@@ -96,6 +97,7 @@ Metrics MetricsAccumulator::result() const noexcept {
     m.rms_position_error_after_transient_m = std::sqrt(sum_sq_error_after_ / double(samples_after_));
   if (m.duration_s > 0) {
     m.torque_total_variation_Nmps = torque_variation_Nm_ / m.duration_s;
+    m.velocity_command_total_variation_mps2 = velocity_command_variation_mps_ / m.duration_s;
     m.torque_reversals_per_s = double(torque_reversals_) / m.duration_s;
     m.mean_rotor_power_W = rotor_energy_J_ / m.duration_s;
   }

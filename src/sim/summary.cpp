@@ -31,6 +31,8 @@ const MetricField metric_fields[] = {
     {"peak_velocity_command_mps", "velocity command, peak", "m/s", &Metrics::peak_velocity_command_mps},
     {"peak_velocity_command_error_mps", "|v_c - v_ref|, peak", "m/s", &Metrics::peak_velocity_command_error_mps},
     {"max_velocity_command_jump_mps", "velocity command jump, max", "m/s", &Metrics::max_velocity_command_jump_mps},
+    {"velocity_command_total_variation_mps2", "velocity command total variation", "m/s^2",
+     &Metrics::velocity_command_total_variation_mps2},
     {"peak_tilt_rad", "tilt, peak", "rad", &Metrics::peak_tilt_rad},
     {"torque_total_variation_Nmps", "torque total variation", "N m/s", &Metrics::torque_total_variation_Nmps},
     {"torque_reversals_per_s", "torque increment reversals", "1/s", &Metrics::torque_reversals_per_s},

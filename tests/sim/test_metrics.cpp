@@ -83,6 +83,8 @@ TEST(SimMetrics, VelocityCommandAndTilt) {
   EXPECT_DOUBLE_EQ(m.peak_velocity_command_error_mps, 2);
   // The first command jumps from the initial velocity (0) to 3 m/s.
   EXPECT_DOUBLE_EQ(m.max_velocity_command_jump_mps, 3);
+  // From k = 1 on: one increment of |1 - 3| = 2 m/s over the 30 s (the jump from rest is not counted).
+  EXPECT_DOUBLE_EQ(m.velocity_command_total_variation_mps2, 2.0 / 30);
   EXPECT_NEAR(m.peak_tilt_rad, 0.2, 1e-12);  // acos(cos 0 cos 0.2)
 }
 

@@ -36,6 +36,7 @@ struct Metrics {
   double peak_velocity_command_mps = 0;           ///< max |v_c|
   double peak_velocity_command_error_mps = 0;     ///< max |v_c - dP_d/dt|
   double max_velocity_command_jump_mps = 0;       ///< max |v_c,k - v_c,k-1|, v_c,-1 = v_initial_W
+  double velocity_command_total_variation_mps2 = 0;  ///< sum_{k>=1} |v_c,k - v_c,k-1|_1 / duration_s
   double peak_tilt_rad = 0;                       ///< max acos(cos phi cos theta)
   double torque_total_variation_Nmps = 0;         ///< sum_k |tau_k - tau_k-1|_1 / duration_s
   double torque_reversals_per_s = 0;              ///< sign reversals of tau increments, all axes, / duration_s
@@ -67,6 +68,7 @@ class MetricsAccumulator final : public SampleObserver {
   long long samples_after_ = 0;
   double rotor_energy_J_ = 0;
   double torque_variation_Nm_ = 0;
+  double velocity_command_variation_mps_ = 0;
   long long torque_reversals_ = 0;
   Vec3<double> tau_prev_ = Vec3<double>::Zero();
   Vec3<double> last_increment_sign_ = Vec3<double>::Zero();  ///< sign of the last increment above the deadband
