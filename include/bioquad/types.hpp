@@ -64,7 +64,10 @@ template <typename Scalar> Vec3<Scalar> sgn(const Vec3<Scalar>& v) noexcept {
 /// Wrap an angle to (-pi, pi].
 template <typename Scalar> Scalar wrap_pi(Scalar a) noexcept {
   const Scalar two_pi = Scalar(2) * pi<Scalar>();
-  a = std::fmod(a + pi<Scalar>(), two_pi);
+  const Scalar shifted = a + pi<Scalar>();
+  // fmod(s, 2 pi) is s itself for s in (0, 2 pi): the common case skips the call (35 instructions of fmodf
+  // on a Cortex-M4, docs/firmware.md) with the same result, bit for bit.
+  a = shifted > Scalar(0) && shifted < two_pi ? shifted : std::fmod(shifted, two_pi);
   if (a <= Scalar(0)) a += two_pi;
   return a - pi<Scalar>();
 }
