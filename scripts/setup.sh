@@ -11,6 +11,7 @@ PACKAGES=(
   libeigen3-dev libsundials-dev libgtest-dev libcli11-dev
   libbenchmark-dev libtomlplusplus-dev
   gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi qemu-system-arm
+  clang libclang-rt-14-dev
   python3 python3-pip
 )
 
