@@ -11,10 +11,12 @@ figures in DIR/figures/. scripts/reproduce.sh builds the simulator first and cal
 """
 import argparse
 import json
+import re
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+import tomllib
 
 import matplotlib
 
@@ -32,7 +34,45 @@ SWEEP_RATES_HZ = [250, 500, 1000, 2000, 3000, 4000, 5000, 10000, 20000]
 SWEEP_DURATION_S = 40.0
 SWEEP_STABLE_RMS_M = 0.5  # RMS after the 20 s transient below this, and a complete run: "tracks"
 ZOOM_PAIRS = ["bb-smc", "bb-sat", "bb-bsmc"]
+MISMATCH = {"heavier": 1.2, "lighter": 0.8}  # plant mass and inertia over the controller's model
+# Seeded Gaussian sensor noise, sigma per axis: a motion-capture position fix and a MEMS gyroscope
+# (examples/scenarios/noise.toml): 1 cm, 2 cm/s, 0.005 rad, 0.01 rad/s.
+NOISE_TOML = """
+[noise]  # added by scripts/reproduce.py
+seed = 1
+position_m = [0.01, 0.01, 0.01]
+velocity_mps = [0.02, 0.02, 0.02]
+attitude_rad = [0.005, 0.005, 0.005]
+rate_radps = [0.01, 0.01, 0.01]
+"""
+VARIANTS = {
+    "heavier": "plant mass and inertia +20 % over the controller's model ([P] Table 1)",
+    "lighter": "plant mass and inertia -20 % under the controller's model",
+    "noise": "seeded sensor noise on position (1 cm), velocity (2 cm/s), attitude (0.005 rad), rates (0.01 rad/s)",
+}
 ZOOM_DURATION_S = 2.0
+
+
+def variant_scenario(sim, work, scenario, variant):
+    """Write the built-in `scenario` with `variant` applied as a scenario file; returns its path."""
+    text = subprocess.run([str(sim), "--dump-scenario", scenario], capture_output=True, text=True, check=True).stdout
+    text = text.replace(f'name = "{scenario}"', f'name = "{scenario}-{variant}"', 1)
+    if variant in MISMATCH:
+        vehicle = tomllib.loads(text)["vehicle"]
+        f = MISMATCH[variant]
+        scaled = lambda key, v: f"{key} = {v!r}"
+        # The first mass_kg / inertia_kgm2 lines are the [vehicle] table's, i.e. the plant's.
+        text = re.sub(r"^mass_kg = .*$", scaled("mass_kg", vehicle["mass_kg"] * f), text, count=1, flags=re.M)
+        text = re.sub(r"^inertia_kgm2 = .*$", scaled("inertia_kgm2", [i * f for i in vehicle["inertia_kgm2"]]),
+                      text, count=1, flags=re.M)
+        model = (f"[controller.model]  # added by scripts/reproduce.py: the controller keeps [P] Table 1\n"
+                 f"mass_kg = {vehicle['mass_kg']!r}\ninertia_kgm2 = {vehicle['inertia_kgm2']!r}\n\n")
+        text = text.replace("\n[controller]\n", "\n" + model + "[controller]\n", 1)
+    else:
+        text += NOISE_TOML
+    path = work / f"{scenario}-{variant}.toml"
+    path.write_text(text)
+    return path
 
 
 class Runner:
@@ -40,9 +80,11 @@ class Runner:
         self.sim, self.work = sim, work
 
     def __call__(self, scenario, controller, rate_hz, duration_s=None, csv=False, log_rate_hz=None):
-        """Run one simulation; returns its summary dict (with 'csv' set to the CSV path or None)."""
+        """Run one simulation; returns its summary dict (with 'csv' set to the CSV path or None).
+        `scenario` is a built-in name or a scenario file."""
         log_rate_hz = log_rate_hz or (100 if csv else 10)
-        stem = f"{scenario}_{controller}_{rate_hz}" + (f"_{duration_s:g}s" if duration_s else "") + f"_log{log_rate_hz}"
+        stem = f"{Path(str(scenario)).stem}_{controller}_{rate_hz}" + (f"_{duration_s:g}s" if duration_s else "") + \
+            f"_log{log_rate_hz}"
         summary = self.work / f"{stem}.json"
         cmd = [str(self.sim), "--scenario", scenario, "--controller", controller, "--rate", str(rate_hz),
                "--summary", str(summary), "--quiet", "--log-rate", str(log_rate_hz)]
@@ -76,6 +118,7 @@ METRIC_COLUMNS = [  # (summary key, column title)
     ("max_velocity_command_jump_mps", "max v_c jump [m/s]"),
     ("peak_velocity_command_error_mps", "peak abs(v_c - v_ref) [m/s]"),
     ("peak_tilt_rad", "peak tilt [rad]"),
+    ("velocity_command_total_variation_mps2", "v_c TV [m/s²]"),
     ("torque_total_variation_Nmps", "torque TV [N m/s]"),
     ("torque_reversals_per_s", "torque reversals [1/s]"),
     ("time_at_rotor_limits_s", "at rotor limits [s]"),
@@ -274,6 +317,79 @@ linear zone, so it is stable at every rate tried. `fbsmc` has no such loop and t
 """
 
 
+def robustness_section(main, fw, robust):
+    def nominal(s, c):
+        return main[s, c] if c in LITERAL else fw[s, c, 1000]
+
+    def rms(r):
+        return r["metrics"]["rms_position_error_after_transient_m"]
+
+    out = ["""## Robustness beyond [P]
+
+The literal pairs run at 10 kHz, and the `fbsmc` pairs at 1 kHz. The scenario files are the built-ins with
+one change each, written by `scripts/reproduce.py` into its work folder (`bioquad_sim --dump-scenario`,
+then the change). Mismatch changes the plant only: the controller's model stays [P] Table 1.
+"""]
+    for v, what in VARIANTS.items():
+        for s in SCENARIOS:
+            rows = [(c, robust[s, v, c]) for c in LITERAL + FIRMWARE]
+            out.append(f"### {s}, {what}\n\n{metrics_table(rows)}\n")
+    pairs = LITERAL + FIRMWARE
+    complete = all(robust[s, v, c]["status"] == "complete" for s in SCENARIOS for v in VARIANTS for c in pairs)
+    lines = []
+    for v in VARIANTS:
+        for s in SCENARIOS:
+            lost = [c for c in pairs if rms(robust[s, v, c]) >= SWEEP_STABLE_RMS_M]
+            spread = [rms(robust[s, v, c]) for c in pairs]
+            lines.append(f"| {v} | {s} | {fmt(min(spread))}-{fmt(max(spread))} | "
+                         + (", ".join(f"`{c}` ({fmt(rms(robust[s, v, c]))} m)" for c in lost) or "none") + " |")
+    d_rms = {c: (rms(nominal("disturbed", c)), rms(robust["disturbed", "heavier", c]), rms(robust["disturbed", "lighter", c]))
+             for c in ("cb-bsmc", "bb-bsmc")}
+    out.append(f"""### What mismatch and noise change
+
+Every run ends without a fault: {"yes" if complete else "**no**, see the status column"}. A run "loses
+tracking" when its RMS error after 20 s is {SWEEP_STABLE_RMS_M} m or more:
+
+| variant | scenario | RMS after 20 s, all pairs [m] | pairs that lose tracking |
+|---|---|---|---|
+""" + "\n".join(lines) + f"""
+
+Mismatch mostly moves the steady offsets, since neither outer loop has integral action. A wrong mass is an
+unmodelled vertical force, `(m_model/m_plant - 1)` times the weight. On the disturbed helix, CB+BSMC gives
+{fmt(d_rms['cb-bsmc'][0])} m nominal, {fmt(d_rms['cb-bsmc'][1])} m heavier and {fmt(d_rms['cb-bsmc'][2])} m lighter.
+BB+BSMC gives {fmt(d_rms['bb-bsmc'][0])}, {fmt(d_rms['bb-bsmc'][1])} and {fmt(d_rms['bb-bsmc'][2])} m. BB's commanded
+acceleration is bounded by `k_V B_V` (4.8 m/s² in z, [P] Eq. 12). On the lighter plant, the controller's
+thrust is 25 % high. Add the staircase's last 0.6 N up, and the correction needed exceeds that bound: BB
+cannot hold altitude and drifts away. Unbounded CB can.
+""")
+    n = {c: robust["undisturbed", "noise", c]["metrics"] for c in pairs}
+    vtv = {p: min(n[c]["velocity_command_total_variation_mps2"] for c in pairs if c.startswith(p)) for p in ("cb", "bb")}
+    vtv_max = {p: max(n[c]["velocity_command_total_variation_mps2"] for c in pairs if c.startswith(p)) for p in ("cb", "bb")}
+    ttv = {c: n[c]["torque_total_variation_Nmps"] for c in pairs}
+    low_pass = vtv_max["bb"] < vtv["cb"] / 10
+    rate_filtered = ttv["bb-bsmc"] < ttv["bb-smc"] / 10  # clearly smoother than the raw sign law under noise
+    out.append(f"""### Does the shunting filter give low-pass robustness to noise? {verdict(low_pass and rate_filtered, low_pass)}
+
+[P] (Sec. 3.1, 3.2) credits the shunting model with the properties of a low-pass filter. Undisturbed, with noise:
+- **Outer loop.** The velocity command's total variation is {fmt(vtv['bb'])}-{fmt(vtv_max['bb'])} m/s² for the BB
+  pairs, against {fmt(vtv['cb'])}-{fmt(vtv_max['cb'])} m/s² for CB. CB passes `k_P` times the position noise
+  straight to `v_c`. BB's `E_P` is a first-order lag with time constant `1/A_P` = 2.5 s in small signal. The
+  filter does smooth the command: this part of the claim holds.
+- **Rate loop.** The torque's total variation under noise is {fmt(ttv['bb-smc'])} N m/s for BB+SMC,
+  {fmt(ttv['bb-sat'])} for BB+SAT, {fmt(ttv['bb-bsmc'])} for BB+BSMC and {fmt(ttv['bb-fbsmc'])} for BB+FBSMC.
+  The literal surface differences the noisy rate at 10 kHz, so `ė_Ω` carries the gyro noise multiplied by
+  1/h = 10⁴. BSMC's filter sees that input through the fast loop of C11, whose bandwidth is about `B_S/I` =
+  7200 rad/s. It is too fast to filter the noise the surface itself creates, so BSMC's torque is
+  {"smoother" if rate_filtered else "not smoother"} than SMC's under noise. That part of the claim
+  {"holds" if rate_filtered else "does not hold"}. The firmware-rate variant's surface holds no
+  derivative, and its torque is the smoothest here.
+- **Tracking.** The RMS error after 20 s is {fmt(rms(robust['undisturbed', 'noise', 'cb-bsmc']))} m for
+  CB+BSMC and {fmt(rms(robust['undisturbed', 'noise', 'bb-bsmc']))} m for BB+BSMC, against
+  {fmt(rms(main['undisturbed', 'cb-bsmc']))} m and {fmt(rms(main['undisturbed', 'bb-bsmc']))} m without noise.
+""")
+    return "\n".join(out)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sim", type=Path, default=ROOT / "build" / "release" / "apps" / "bioquad_sim")
@@ -293,6 +409,9 @@ def main():
                  for law in SWEEP_LAWS for r in SWEEP_RATES_HZ})
     jobs.update({("zoom", c): ("undisturbed", c, PAPER_RATE_HZ, ZOOM_DURATION_S, True, PAPER_RATE_HZ)
                  for c in ZOOM_PAIRS})
+    files = {(s, v): variant_scenario(args.sim, args.work, s, v) for s in SCENARIOS for v in VARIANTS}
+    jobs.update({("robust", s, v, c): (files[s, v], c, PAPER_RATE_HZ if c in LITERAL else 1000)
+                 for s in SCENARIOS for v in VARIANTS for c in LITERAL + FIRMWARE})
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         futures = {key: pool.submit(run, *spec) for key, spec in jobs.items()}
         results = {key: f.result() for key, f in futures.items()}
@@ -300,6 +419,7 @@ def main():
     fw = {k[1:]: v for k, v in results.items() if k[0] == "fw"}
     sweep = {k[1:]: v for k, v in results.items() if k[0] == "sweep"}
     zoom = {k[1]: v["csv"] for k, v in results.items() if k[0] == "zoom"}
+    robust = {k[1:]: v for k, v in results.items() if k[0] == "robust"}
 
     figs = args.docs / "figures"
     csv = {key: main_runs[key]["csv"] for key in main_runs}
@@ -345,6 +465,7 @@ given. Metric definitions are in `docs/simulator.md`. The scenarios are `undistu
 {claims(main_runs, fw)}
 {rate_section(sweep)}
 {firmware_section(main_runs, fw)}
+{robustness_section(main_runs, fw, robust)}
 ## Figures
 
 The 100 s figures are logged at 100 Hz. That aliases SMC's ±k_s alternation, one flip per 10 kHz control
