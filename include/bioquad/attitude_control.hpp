@@ -22,7 +22,7 @@ enum class RateLaw {
 /// suggests, u_theta = dTheta_c + K_Theta e_Theta and w_c = R_Theta^-1 u_theta. dTheta_c has no analytic
 /// form (the angle commands come from the outer loop), so it is a backward difference of the commands,
 /// primed on the first step (no spike at start). Without it the angle loop's lag destabilises [P]'s
-/// lightly damped outer loop (docs/paper-notes.md, "Angle loop").
+/// lightly damped outer loop (docs/paper-notes.md, C6).
 template <typename Scalar> struct AngleParams {
   Vec3<Scalar> k_Theta = Vec3<Scalar>(Scalar(8), Scalar(8), Scalar(4));  ///< K_Theta [1/s]; not in [P]
   bool command_rate_feedforward = true;  ///< include dTheta_c in u_theta
@@ -42,7 +42,7 @@ template <typename Scalar> struct RateParams {
   /// [P] Eq. (18). Not given in [P]: 0 (READING item 13).
   Vec3<Scalar> delta_upper = Vec3<Scalar>::Zero();
   Vec3<Scalar> delta_lower = Vec3<Scalar>::Zero();
-  /// k_s for SMC [N m], [P] Eq. (19). Not given in [P]: chosen (docs/paper-notes.md).
+  /// k_s for SMC [N m], [P] Eq. (19). Not given in [P]: chosen (docs/paper-notes.md, C9).
   Vec3<Scalar> k_s_sign = Vec3<Scalar>::Constant(Scalar(0.01));
   /// k_s for SAT [N m s^2/rad = kg m^2], [P] Eq. (20). Not given in [P]: half the inertia, so the
   /// relative-degree-0 loop tau = k_s S (S contains -tau/I) has loop gain 1/2 in its linear zone.
