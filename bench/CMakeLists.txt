@@ -8,6 +8,10 @@ target_link_libraries(bioquad_bench_micro PRIVATE bioquad::bioquad bioquad_warni
 add_executable(bioquad_bench_profile profile.cpp)
 target_link_libraries(bioquad_bench_profile PRIVATE bioquad::bioquad bioquad_warnings)
 
+# Runs a command and reports its wall time and peak resident memory (ru_maxrss from wait4).
+add_executable(bioquad_bench_rss rss.cpp)
+target_link_libraries(bioquad_bench_rss PRIVATE bioquad_warnings)
+
 if(TARGET bioquad_simcore)
   add_executable(bioquad_bench_sim sim.cpp)
   target_link_libraries(bioquad_bench_sim PRIVATE bioquad_simcore bioquad_warnings benchmark::benchmark)

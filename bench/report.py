@@ -23,15 +23,12 @@ MIB = 1024 * 1024
 # ----------------------------------------------------------------------------------------------------
 # processes: wall time and peak memory of bioquad_sim runs
 # ----------------------------------------------------------------------------------------------------
-def run_process(argv):
-    start = time.perf_counter()
-    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    _, status, usage = os.wait4(proc.pid, 0)
-    wall = time.perf_counter() - start
-    err = proc.stderr.read().decode(errors="replace") if proc.stderr else ""
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    return {"argv": argv[1:], "exit": proc.returncode, "wall_s": wall, "max_rss_kib": usage.ru_maxrss,
-            "user_s": usage.ru_utime, "sys_s": usage.ru_stime, "stderr": err.strip()[-300:]}
+def run_process(rss_tool, argv):
+    """Wall time and peak RSS through bioquad_bench_rss (see bench/rss.cpp for why not from Python)."""
+    p = subprocess.run([rss_tool] + argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    wall, rss, code = p.stdout.split()
+    return {"argv": argv[1:], "exit": int(code), "wall_s": float(wall), "max_rss_kib": int(rss),
+            "stderr": p.stderr.strip()[-300:]}
 
 
 def processes(args):
@@ -52,7 +49,7 @@ def processes(args):
     for name, extra in cases:
         best = None
         for _ in range(2 if "long" not in name else 1):
-            r = run_process(base + extra)
+            r = run_process(args.rss, base + extra)
             r["csv_bytes"] = os.path.getsize(csv) if os.path.exists(csv) and "--out" in extra else 0
             if best is None or r["wall_s"] < best["wall_s"]:
                 best = r
@@ -138,7 +135,10 @@ def ns(b, clock="real_time"):
 CATEGORIES = [  # (category, regex on the callgrind function line), first match wins
     ("libm", r"libm\.so|/math/|s_sin|s_tan|e_atan2|s_expm1|e_pow|e_exp|s_atan|e_fmod|sincos"),
     ("CVODE (Debian -O0)", r"libsundials"),
-    ("N_Vector arithmetic (serial_ops.cpp)", r"serial_ops"),
+    ("N_Vector arithmetic (serial_ops.cpp)",
+     r"serial_ops|\(anonymous namespace\)::(linear_sum|scale|wrms_norm|wsqr_sum|abs|inv|add_const|constant|prod|div"
+     r"|dot_prod|max_norm|min)\("),
+    ("disturbance in the RHS (Disturbance::smooth_at)", r"Disturbance::|smooth_at"),
     ("CSV number formatting (to_chars)", r"to_chars|floating_to_chars|ryu|__to_chars|charconv"),
     ("CSV rows and buffer (csv.cpp, output.cpp)", r"csv\.cpp|output\.cpp|BufferedWriter|write_row|CsvWriter"),
     ("plant derivative + RHS wrapper", r"derivative|plant_rhs|plant\.hpp|rotation\.hpp"),
@@ -147,7 +147,7 @@ CATEGORIES = [  # (category, regex on the callgrind function line), first match 
     ("controller: angle + rate laws", r"angle_step|rate_step|attitude_control"),
     ("controller: mixer", r"mixer|mix<|max_yaw_fraction"),
     ("controller: cascade glue (copies, checks)", r"cascade|Controller<|types\.hpp"),
-    ("metrics", r"metrics"),
+    ("simulator loop and metrics", r"metrics|Simulator::Impl::run|integrate_segment|integrate_period|ObserverList"),
     ("libc (memcpy, malloc, ...)", r"libc\.so|/string/|memcpy|memset|malloc|free"),
 ]
 
@@ -412,7 +412,8 @@ def markdown(R):
           f"/dev/null): {f['MBps']:.0f} MB/s, {f['ns_per_number']:.0f} ns per number. In the simulator a full-rate "
           f"CSV adds its bytes at {R.get('csv_MBps_in_simulator', float('nan')):.0f} MB/s.")
     w("\n### As processes: wall time and peak memory\n")
-    w("`bioquad_sim` started as a process (`wait4`: wall clock and `ru_maxrss`), faster of 2 runs.\n")
+    w("`bioquad_sim` started as a process by `bioquad_bench_rss` (`wait4`: wall clock and `ru_maxrss`), faster of "
+      "2 runs (1 run for the long one).\n")
     w("| run | wall [s] | max RSS [MiB] | CSV [MB] | exit |\n|---|---|---|---|---|")
     for k, v in R["processes"]["runs"].items():
         w(f"| {k} (`{' '.join(v['argv'][2:]).replace(tempfile.gettempdir(), '$TMP')}`) | {v['wall_s']:.3f} | "
@@ -462,9 +463,19 @@ def cvode_choice(R):
         s.append(f"- **Adams, not BDF.** At the same tolerance BDF needs {b10['rhs_evals'] / d10['rhs_evals']:.1f} times "
                  f"the RHS evaluations at 10 kHz (a difference-quotient Jacobian at every restart) for no smaller error "
                  f"({b10['max_position_error_m']:.2g} m against {d10['max_position_error_m']:.2g} m): the plant is not stiff.")
-    s.append(f"- **rtol 1e-8.** At 1 kHz the error falls with the tolerance down to 1e-8 "
-             f"({d1['max_position_error_m']:.2g} m); at 10 kHz it is {d10['max_position_error_m']:.2g} m, about 0.03 % "
-             f"of the scenario's 1 m tracking error, and tighter tolerances cost more RHS evaluations per sample.")
+    t1, t10 = find_row(c1, "adams", "reinit", 1e-9), find_row(c10, "adams", "reinit", 1e-9)
+    a1, a10 = find_row(c1, "adams", "reinit", 1e-6), find_row(c10, "adams", "reinit", 1e-6)
+    text = (f"- **rtol 1e-8.** The error at 1e-8 is {d1['max_position_error_m']:.2g} m at 1 kHz and "
+            f"{d10['max_position_error_m']:.2g} m at 10 kHz, a few hundredths of a percent of the scenario's 1 m "
+            f"tracking error.")
+    if a1 and a10:
+        text += (f" rtol 1e-6 leaves {a1['max_position_error_m']:.2g} m at 1 kHz (and {a10['max_position_error_m']:.2g} m "
+                 f"at 10 kHz), too coarse for a reference simulator.")
+    if t1 and t10:
+        text += (f" 1e-9 costs {t10['rhs_evals'] / d10['rhs_evals']:.2f} times the RHS evaluations at 10 kHz "
+                 f"({t1['rhs_evals'] / d1['rhs_evals']:.2f} at 1 kHz) for errors that are already far below what the "
+                 f"results resolve.")
+    s.append(text)
     if l1 and l10:
         s.append(f"- **`reinit`, not `reinit_last_step`.** Starting from the last step saves RHS evaluations at 10 kHz "
                  f"({l10['rhs_evals'] / d10['rhs_evals']:.2f} times the default's, error {l10['max_position_error_m']:.2g} m) "
@@ -494,7 +505,9 @@ def why_not(R):
                  f"{cv:,.0f} are inside CVODE itself: Debian 12 builds SUNDIALS 6.4.1 without optimisation (every loop "
                  f"counter lives on the stack; `objdump -d` of `N_VWSqrSumLocal_Serial`), and each sample restarts the "
                  f"integrator (order 1, a fresh step-size estimate) because the rotor speeds jump. The vector arithmetic "
-                 f"is already replaced by compiled code (`src/sim/serial_ops.cpp`); the rest of CVODE cannot be. What "
+                 f"is already compiled code (`src/sim/serial_ops.cpp`), and still "
+                 f"{g.get('N_Vector arithmetic (serial_ops.cpp)', 0) / per:,.0f} instructions per sample: CVODE "
+                 f"calls a few hundred 12-element vector operations per sample; the rest of CVODE cannot be replaced. What "
                  f"would reach the target: an optimised SUNDIALS build (a project dependency decision), or a one-step "
                  f"integrator for the held intervals (ARKODE ERK restarts for free).")
     c = p.get("cascade_double_bb-bsmc")
@@ -524,7 +537,8 @@ compared with `cmp`, `bioquad_cvode_bench` counts unchanged).
 
 | change | measured before | after |
 |---|---|---|
-| `src/sim/serial_ops.cpp`: SUNDIALS' serial N_Vector arithmetic compiled with the project (Debian's is -O0) | 904 M instructions for 10 s at 1 kHz, 69 % in N_Vector loops; 100 s at 1 kHz 1.02-1.13 s | 100 s at 1 kHz 0.33-0.52 s (same loaded machine) |
+| `src/sim/serial_ops.cpp`: SUNDIALS' serial N_Vector arithmetic compiled with the project (Debian's is -O0) | 90,400 instructions per 1 kHz sample, 69 % in N_Vector loops (callgrind); 100 s at 1 kHz 1.02-1.13 s wall | about 50,000 per sample (see the profile above); 100 s at 1 kHz 0.33-0.52 s (same loaded machine) |
+| `wrap_pi` without `fmod` in the common case (`include/bioquad/types.hpp`) | bb-bsmc 3,571 instructions per step (double), 3,483 (float) | 3,498 and 3,414 |
 | `bioquad::sim::Restart` + `bioquad_cvode_bench --restarts`: restart strategies measured | restart strategy fixed | table above; default unchanged |
 
 Decided by measurement, not changed:
@@ -541,6 +555,7 @@ def main():
     sub = ap.add_subparsers(dest="cmd", required=True)
     p = sub.add_parser("processes")
     p.add_argument("--sim", required=True)
+    p.add_argument("--rss", required=True, help="bioquad_bench_rss")
     p.add_argument("--long", type=float, default=1000)
     p.add_argument("--out", required=True)
     r = sub.add_parser("report")

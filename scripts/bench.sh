@@ -25,7 +25,7 @@ rm -f "$RAW"/*.json "$RAW"/*.txt "$RAW"/*.out
 log "configure + build (Release) in $BUILD_DIR"
 cmake -S "$ROOT" -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DBIOQUAD_BUILD_TESTS=OFF \
   -DBIOQUAD_BUILD_EXAMPLES=OFF -DBIOQUAD_BUILD_FIRMWARE_TESTS=OFF -DBIOQUAD_BUILD_BENCHMARKS=ON >"$RAW/cmake.txt"
-cmake --build "$BUILD_DIR" --target bioquad_bench_micro bioquad_bench_sim bioquad_bench_profile bioquad_sim \
+cmake --build "$BUILD_DIR" --target bioquad_bench_micro bioquad_bench_sim bioquad_bench_profile bioquad_bench_rss bioquad_sim \
   bioquad_cvode_bench >"$RAW/build.txt"
 
 if [ "$QUICK" = 1 ]; then
@@ -55,7 +55,7 @@ log "simulator benchmarks (100 s disturbed, 1 kHz and 10 kHz, with and without C
   --benchmark_report_aggregates_only=false --benchmark_out="$RAW/sim.json" --benchmark_out_format=json >"$RAW/sim.txt"
 
 log "bioquad_sim processes: wall time and peak resident memory"
-python3 "$ROOT/bench/report.py" processes --sim "$BUILD_DIR/apps/bioquad_sim" --long "$LONG_S" \
+python3 "$ROOT/bench/report.py" processes --sim "$BUILD_DIR/apps/bioquad_sim" --rss "$BUILD_DIR/bench/bioquad_bench_rss" --long "$LONG_S" \
   --out "$RAW/processes.json"
 
 log "CVODE configuration at 1 kHz (bb-fbsmc) and 10 kHz (bb-bsmc)"
