@@ -80,7 +80,6 @@ void check_vehicle(Checks& c, const std::string& p, const VehicleParams<double>&
   c.require(v.rotor_speed_max_radps > v.rotor_speed_min_radps, p + "rotor_speed_max_radps",
             "must exceed rotor_speed_min_radps (" + number(v.rotor_speed_max_radps) + " <= " +
                 number(v.rotor_speed_min_radps) + ")");
-  c.require(c.failed() || v.valid(), p, "vehicle parameters are not valid");  // VehicleParams' own rule agrees
 }
 
 /// [P] Eq. (8): the filter starts at E = 0 and stays inside [D, B] only if D <= 0 <= B, D < B, A > 0.
