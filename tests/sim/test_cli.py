@@ -13,9 +13,8 @@ import time
 import unittest
 from pathlib import Path
 
-SIM = None  # set from argv
-
-PRECIOUS = b"precious bytes, must survive\n"
+import sim_cli
+from sim_cli import PRECIOUS, run
 
 # (arguments, words the one-line error must contain). {out} is a pre-existing file in a fresh directory.
 BAD_INPUT = [
@@ -45,10 +44,6 @@ BAD_INPUT = [
 ]
 
 
-def run(*args, **kw):
-    return subprocess.run([SIM, *map(str, args)], capture_output=True, timeout=120, **kw)
-
-
 class Cli(unittest.TestCase):
     def setUp(self):
         tmp = tempfile.TemporaryDirectory()
@@ -56,27 +51,16 @@ class Cli(unittest.TestCase):
         self.dir = Path(tmp.name)
 
     def listing(self):
-        return sorted(p.name for p in self.dir.iterdir())
+        return sim_cli.listing(self.dir)
 
     def test_bad_input_exits_2_with_one_line_and_touches_nothing(self):
         for args, words in BAD_INPUT:
             with self.subTest(args=args):
                 out = self.dir / "run.csv"
-                out.write_bytes(PRECIOUS)
                 argv = [a.format(out=out, dir=self.dir) for a in args]
                 if "--out" not in argv:
                     argv += ["--out", str(out)]
-                before = self.listing()
-                result = run(*argv, "--quiet")
-                err = result.stderr.decode()
-                self.assertEqual(result.returncode, 2, err)
-                self.assertEqual(len(err.splitlines()), 1, err)
-                self.assertTrue(err.startswith("bioquad_sim: error: "), err)
-                for word in words:
-                    self.assertIn(word, err)
-                self.assertEqual(result.stdout, b"")
-                self.assertEqual(self.listing(), before)
-                self.assertEqual(out.read_bytes(), PRECIOUS)
+                sim_cli.expect_rejected(self, [*argv, "--quiet"], self.dir, out, words)
 
     def test_success_replaces_the_file_and_writes_the_summary(self):
         out, summary = self.dir / "run.csv", self.dir / "run.summary.json"
@@ -118,7 +102,7 @@ class Cli(unittest.TestCase):
     def test_interrupt_keeps_the_rows_computed(self):
         # GIVEN a long run WHEN interrupted THEN it exits 130 and the file holds the rows so far.
         out = self.dir / "run.csv"
-        proc = subprocess.Popen([SIM, "--scenario", "disturbed", "--out", out, "--quiet"],
+        proc = subprocess.Popen([sim_cli.SIM, "--scenario", "disturbed", "--out", out, "--quiet"],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         time.sleep(0.5)
         proc.send_signal(signal.SIGINT)
@@ -131,5 +115,5 @@ class Cli(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    SIM = os.path.abspath(sys.argv.pop(1))
+    sim_cli.SIM = os.path.abspath(sys.argv.pop(1))
     unittest.main()

@@ -6,16 +6,15 @@ Run: python3 tests/sim/test_scenarios.py /path/to/bioquad_sim /path/to/examples/
 """
 import json
 import os
-import subprocess
 import sys
 import tempfile
 import unittest
 from pathlib import Path
 
-SIM = None       # set from argv
-EXAMPLES = None  # examples/scenarios
+import sim_cli
+from sim_cli import run
 
-PRECIOUS = b"precious bytes, must survive\n"
+EXAMPLES = None  # examples/scenarios
 
 # The smallest valid file; most bad files below are this plus one mistake.
 OK = """schema_version = 1
@@ -183,10 +182,6 @@ FAULTS = [
 ]
 
 
-def run(*args, **kw):
-    return subprocess.run([SIM, *map(str, args)], capture_output=True, timeout=120, **kw)
-
-
 def marked_line(text):
     for number, line in enumerate(text.splitlines(), start=1):
         if line.endswith("# <-"):
@@ -202,23 +197,13 @@ class Scenarios(unittest.TestCase):
         (self.dir / "folder.toml").mkdir()
 
     def listing(self):
-        return sorted(p.name for p in self.dir.iterdir())
+        return sim_cli.listing(self.dir)
 
     def expect_usage_error(self, argv, words):
         """exit 2, one line naming the problem, nothing written, the existing output untouched."""
         out = self.dir / "run.csv"
-        out.write_bytes(PRECIOUS)
-        before = self.listing()
-        result = run(*argv, "--out", out, "--summary", self.dir / "s.json", "--quiet")
-        err = result.stderr.decode()
-        self.assertEqual(result.returncode, 2, err)
-        self.assertEqual(len(err.splitlines()), 1, err)
-        self.assertTrue(err.startswith("bioquad_sim: error: "), err)
-        for word in words:
-            self.assertIn(word, err)
-        self.assertEqual(result.stdout, b"")
-        self.assertEqual(self.listing(), before)
-        self.assertEqual(out.read_bytes(), PRECIOUS)
+        sim_cli.expect_rejected(self, [*argv, "--out", out, "--summary", self.dir / "s.json", "--quiet"],
+                                self.dir, out, words)
 
     def test_the_battery_has_at_least_30_cases(self):
         self.assertGreaterEqual(len(BAD_FILES) + len(BAD_BYTES) + len(BAD_FLAGS) + len(BAD_NAMES), 30)
@@ -309,5 +294,5 @@ class Scenarios(unittest.TestCase):
 
 if __name__ == "__main__":
     EXAMPLES = Path(sys.argv.pop(2)).resolve()
-    SIM = os.path.abspath(sys.argv.pop(1))
+    sim_cli.SIM = os.path.abspath(sys.argv.pop(1))
     unittest.main()
