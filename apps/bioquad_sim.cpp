@@ -70,20 +70,21 @@ template <typename T> CLI::Validator in_range(Range r) {
 
 /// A decimal whole number in [0, 2^64 - 1]; nullopt for anything else ("-1", "1e3", "0x10"). Leading
 /// zeros are decimal: "010" is 10 (the option is kept as text so CLI11 never reads it as octal).
-std::optional<std::uint64_t> parse_whole_number(const std::string& text) {
+/// A seed: a decimal whole number in [0, max_seed], the range of the scenario's seed keys (scenario.hpp).
+std::optional<std::uint64_t> parse_seed(const std::string& text) {
   std::uint64_t n = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n, 10);
-  if (text.empty() || ec != std::errc() || end != text.data() + text.size()) return std::nullopt;
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size() || n > max_seed) return std::nullopt;
   return n;
 }
 
-CLI::Validator whole_number() {
+CLI::Validator seed_number() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
-        if (!parse_whole_number(text)) return "'" + text + "' is not a whole number in [0, 18446744073709551615]";
+        if (!parse_seed(text)) return "'" + text + "' is not a whole number in " + seed_range_text;
         return {};
       },
-      "INTEGER in [0, 2^64 - 1]");
+      std::string("INTEGER in ") + seed_range_text);
 }
 
 /// One of `names` (static strings: the tables of the library and the schema).
@@ -128,7 +129,7 @@ void define(CLI::App& app, Options& o) {
   o.atol_opt = app.add_option("--atol", o.atol, "Absolute tolerance (CVODE, dopri5)")->check(in_range<double>(atol_range));
   o.substeps_opt = app.add_option("--substeps", o.substeps, "rk4 steps per control period (default: the scenario's)")
                        ->check(in_range<long long>(substeps_range));
-  o.seed_opt = app.add_option("--seed", o.seed, "Seed of the sensor noise (default: the scenario's)")->check(whole_number())->type_name("UINT");
+  o.seed_opt = app.add_option("--seed", o.seed, "Seed of the sensor noise (default: the scenario's)")->check(seed_number())->type_name("UINT");
   o.set_opt = app.add_option("--set", o.sets, "KEY=VALUE: set a numeric scenario key, e.g. vehicle.mass_kg=0.2 (repeatable)")
       ->take_all();
   o.list_opt = app.add_flag("--list", o.list, "List the scenarios and controllers, then exit");
@@ -187,7 +188,7 @@ std::optional<std::string> configure(const Options& o, Scenario& s) {
   if (*o.atol_opt) s.atol = o.atol;
   if (*o.seed_opt) {
     if (!s.noise) return "--seed: scenario '" + s.name + "' has no sensor noise to seed (no [noise] table)";
-    s.noise->seed = *parse_whole_number(o.seed);
+    s.noise->seed = *parse_seed(o.seed);
   }
   const std::optional<ScenarioError> problem = validate(s);
   if (!problem) return std::nullopt;

@@ -32,7 +32,8 @@ constexpr std::uint64_t mix(std::uint64_t z) noexcept {
 
 /// Counter-based draws: number j of stream `key` is mix(key + (j + 1) golden), independent of any other
 /// draw. Flight i's key is mix(mix(seed) + i); element e of the variations draws from stream
-/// mix(flight key + (e + 1) golden) (draw 0 of the flight key itself is the noise seed).
+/// mix(flight key + (e + 1) golden); the noise seed is draw 0 of the flight key itself, its top 63 bits
+/// (flight_noise_seed).
 class Stream {
  public:
   explicit Stream(std::uint64_t key) noexcept : key_(key) {}
@@ -53,6 +54,11 @@ class Stream {
 std::uint64_t flight_key(std::uint64_t seed, long long flight) noexcept {
   return mix(mix(seed) + std::uint64_t(flight));
 }
+
+/// Flight `key`'s noise seed: the top 63 bits of its first draw, so it lies in [0, max_seed] (a TOML
+/// integer, which a scenario file can hold; docs/campaign.md).
+std::uint64_t flight_noise_seed(std::uint64_t key) noexcept { return Stream(key).next() >> 1; }
+static_assert((~std::uint64_t(0) >> 1) == max_seed);
 
 /// Max attempts of the truncated normal's rejection sampler; the loader refuses a truncation whose
 /// probability is below 1e-3, so 10,000 attempts all fail with probability below 1e-4.
@@ -182,7 +188,7 @@ FlightSample sample_flight(const Campaign& c, long long flight) {
   FlightSample f;
   f.flight = flight;
   const std::uint64_t key = flight_key(c.seed, flight);
-  f.noise_seed = Stream(key).next();
+  f.noise_seed = flight_noise_seed(key);
   std::uint64_t element = 0;
   for (const Variation& v : c.vary)
     for (std::size_t e = 0; e < v.elements; ++e) {

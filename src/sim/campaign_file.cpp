@@ -8,6 +8,8 @@
 
 #include <bioquad/sim/schema.hpp>
 
+#include "source_errors.hpp"
+
 #include <toml++/toml.h>
 
 #include <cerrno>
@@ -289,7 +291,7 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
   c.flights = *flights;
   const std::optional<long long> seed = root.integer("seed");
   if (!seed) root.missing("seed");
-  if (*seed < 0) root.fail("seed", *root.take("seed"), "must be >= 0 (got " + std::to_string(*seed) + ")");
+  if (*seed < 0) root.fail("seed", *root.take("seed"), std::string("must be a whole number in ") + seed_range_text + " (got " + std::to_string(*seed) + ")");
   c.seed = std::uint64_t(*seed);
 
   // Settings of the base scenario the campaign overrides (each checked by validate() below).
@@ -445,6 +447,10 @@ std::optional<Campaign> parse_campaign(const std::string& text, const std::strin
     read_campaign(reader, c, dir, base_text);
     reader.finish();
   } catch (const toml::parse_error& e) {
+    if (const std::optional<detail::IntegerOverflow> o = detail::integer_overflow(text, e)) {
+      error = detail::format_error(origin, o->at, o->key, o->message());
+      return std::nullopt;
+    }
     std::string what(e.description());
     for (char& ch : what)
       if (ch == '\n') ch = ' ';

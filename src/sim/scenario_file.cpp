@@ -70,7 +70,8 @@ class Reader {
   void seed(const Key& k, std::uint64_t& x) {
     long long value = 0;
     if (!given(k, t_.integer(k.name, value))) return;
-    if (value < 0) t_.fail_value(k.name, "must be >= 0 (got " + std::to_string(value) + ")");
+    // a TOML integer is at most 2^63 - 1 = max_seed; a larger one is refused by the parse (seed_overflow)
+    if (value < 0) t_.fail_value(k.name, std::string("must be a whole number in ") + seed_range_text + " (got " + std::to_string(value) + ")");
     x = std::uint64_t(value);
   }
   template <typename T> void table(const Key& k, T& sub) {
@@ -255,7 +256,7 @@ std::optional<LoadedScenario> parse_scenario(std::string_view text, const std::s
     TableReader reader(root, "", loaded);
     read_scenario(root, reader, loaded.scenario);
   } catch (const toml::parse_error& e) {
-    error = detail::syntax_error(origin, e);
+    error = detail::syntax_error(origin, text, e);
     return std::nullopt;
   } catch (const std::bad_alloc&) {
     error = detail::format_error(origin, {}, "", "out of memory while reading the scenario");

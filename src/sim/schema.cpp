@@ -231,7 +231,9 @@ class Rows {
     row(k, current, all);
   }
   void optional_number(const Key& k, const std::optional<double>& x) { row(k, x ? shortest(*x) : "none", accepted(k.bounds, false)); }
-  void seed(const Key& k, std::uint64_t n) { row(k, k.required ? "required" : std::to_string(n), "an integer >= 0"); }
+  void seed(const Key& k, std::uint64_t n) {
+    row(k, k.required ? "required" : std::to_string(n), std::string("a whole number in ") + seed_range_text);
+  }
   void count(const Key& k, int n) { row(k, std::to_string(n), "a whole number in " + accepted(k.bounds, false)); }
   template <typename T> void table(const Key& k, const T& sub) {
     Rows child(out_, prefix_ + k.name + ".");

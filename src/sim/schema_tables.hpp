@@ -42,6 +42,8 @@ inline constexpr Bounds positive{0, inf, true, false};
 inline constexpr Bounds non_negative{0, inf};
 inline constexpr Bounds non_positive{-inf, 0};
 inline constexpr Bounds closed(Range r) { return {r.lo, r.hi}; }
+/// Every seed key: [0, max_seed] (scenario.hpp), checked as an integer by the visitors' seed().
+inline constexpr Bounds seed_bounds{0, 0x1p63, false, true, seed_range_text};
 
 /// One row of a table.
 struct Key {
@@ -306,7 +308,7 @@ template <> struct Schema<PlantState<double>> {
 
 template <> struct Schema<SensorNoise> {
   template <typename V, typename P> static void fields(V& v, P& p) {
-    v.seed(Key{"seed", "", non_negative, "seed of the generator (--seed overrides it)", true}, p.seed);
+    v.seed(Key{"seed", "", seed_bounds, "seed of the generator (--seed overrides it)", true}, p.seed);
     v.vector(Key{"position_m", "m", non_negative, "standard deviation of p_W per axis"}, p.position_m);
     v.vector(Key{"velocity_mps", "m/s", non_negative, "of v_W"}, p.velocity_mps);
     v.vector(Key{"attitude_rad", "rad", non_negative, "of (phi, theta, psi)"}, p.attitude_rad);
@@ -450,7 +452,7 @@ template <> struct Schema<WindParams> {
     v.number(Key{"sample_rate_hz", "Hz", closed(wind_sample_rate_range),
                  "grid of the precomputed turbulence, interpolated linearly between points"},
              p.sample_rate_hz);
-    v.seed(Key{"seed", "", non_negative, "seed of the turbulence"}, p.seed);
+    v.seed(Key{"seed", "", seed_bounds, "seed of the turbulence"}, p.seed);
   }
 };
 
@@ -479,7 +481,7 @@ template <> struct Schema<ImuModelParams> {
     v.number(Key{"gyro_bias_walk", "rad/s^2/sqrt(Hz)", non_negative, "gyro bias random walk K_g"}, p.gyro_bias_walk);
     v.number(Key{"accel_bias_walk", "m/s^3/sqrt(Hz)", non_negative, "accelerometer bias random walk K_a"},
              p.accel_bias_walk);
-    v.seed(Key{"seed", "", non_negative, "seed of the IMU's errors"}, p.seed);
+    v.seed(Key{"seed", "", seed_bounds, "seed of the IMU's errors"}, p.seed);
   }
 };
 
@@ -494,7 +496,7 @@ template <> struct Schema<PositionSensorParams> {
     v.number(Key{"heading_noise_rad", "rad", non_negative, "of psi (with heading = true)"}, p.heading_noise_rad);
     v.flag(Key{"velocity", "", finite, "also measures v_W (GNSS-like)"}, p.velocity);
     v.flag(Key{"heading", "", finite, "also measures the heading psi (motion capture)"}, p.heading);
-    v.seed(Key{"seed", "", non_negative, "seed of the position sensor's errors"}, p.seed);
+    v.seed(Key{"seed", "", seed_bounds, "seed of the position sensor's errors"}, p.seed);
   }
 };
 

@@ -81,7 +81,10 @@ class BoundsCheck {
   }
   void flag(const Key&, bool) {}
   template <typename Choice, std::size_t N> void choice(const Key&, Choice, const schema::Named<Choice> (&)[N]) {}
-  void seed(const Key&, std::uint64_t) {}
+  void seed(const Key& k, std::uint64_t x) {
+    c_.require(x <= max_seed, prefix_ + k.name,
+               std::string("must be a whole number in ") + seed_range_text + " (got " + std::to_string(x) + ")");
+  }
   void count(const Key& k, int x) {
     c_.require(k.bounds.contains(double(x)), prefix_ + k.name,
                "must be a whole number in [" + number_text(k.bounds.lo) + ", " + number_text(k.bounds.hi) + "] (got " +

@@ -75,6 +75,21 @@ TEST(Campaign, SamplesDependOnlyOnSeedAndFlight) {
   EXPECT_EQ(a.values.size(), 1u + 3u + 3u + 1u);  // vectors draw one number per element
 }
 
+TEST(Campaign, NoiseSeedsFitAScenarioFile) {
+  // The top 63 bits of a 64-bit draw: every seed is a TOML integer (the range of the seed keys), and the
+  // top one of those bits is set about half the time (the ones a 64-bit seed would have put >= 2^63).
+  const Campaign c = parse(base_text);
+  int high = 0;
+  const int n = 4000;
+  for (int i = 0; i < n; ++i) {
+    const std::uint64_t s = sample_flight(c, i).noise_seed;
+    EXPECT_LE(s, max_seed);
+    high += s >> 62 == 1;
+  }
+  EXPECT_GT(high, n * 45 / 100);
+  EXPECT_LT(high, n * 55 / 100);
+}
+
 TEST(Campaign, DistributionsStayInTheirSupportWithTheirMoments) {
   const Campaign c = parse(base_text);
   const double m0 = c.vary[0].base[0];
@@ -239,6 +254,11 @@ TEST(CampaignFile, ErrorsNameFileLineColumnAndKey) {
             "t.toml:11:16: vary[0].distribution: its values [-0.09, 0.216] leave the valid range of vehicle.mass_kg, "
             "(0, inf)");
   EXPECT_EQ(error_of(with("flights = 20", "flights = 0")), "t.toml:4:11: flights: must be in [1, 2^40] (got 0)");
+  EXPECT_EQ(error_of(with("seed = 7", "seed = -1")), "t.toml:5:8: seed: must be a whole number in [0, 2^63 - 1] (got -1)");
+  EXPECT_EQ(error_of(with("seed = 7", "seed = 9223372036854775808")),
+            "t.toml:5:8: seed: must be a whole number in [0, 2^63 - 1] (got 9223372036854775808)");
+  EXPECT_EQ(error_of(with("max = 0.2\napply", "max = 99999999999999999999\napply")),
+            "t.toml:13:7: vary[0].max: 99999999999999999999 is not a TOML integer (they are signed 64-bit: [-2^63, 2^63 - 1])");
   EXPECT_EQ(error_of(with("\"cb-fbsmc\"", "\"cb-pid\"")).rfind("t.toml:8:28: controllers: unknown controller \"cb-pid\"", 0), 0u);
   EXPECT_EQ(error_of(with("seed = 7", "seed = 7\nfrobnicate = 1")).rfind("t.toml:6:14: frobnicate: unknown key (the top level knows: schema_version, name, scenario, flights, seed,", 0), 0u);
   EXPECT_EQ(error_of(with("schema_version = 1", "schema_version = 2")),

@@ -344,6 +344,54 @@ class CampaignCli(unittest.TestCase):
         self.bad([spec, "--scenario-out", self.dir / "x.toml"], ["--scenario-out needs --rerun"])
         self.bad([spec, "--rerun", "1", "--controller", "bb-fbsmc", "--scenario-out", spec], ["--scenario-out", "campaign file"])
 
+    def test_every_flight_reruns_alone_by_command_and_by_scenario_file(self):
+        # Noise seeds are the top 63 bits of a 64-bit draw, so a scenario file (TOML integers are signed
+        # 64-bit) holds every one: flights whose seed is >= 2^62 would have had one >= 2^63 from all 64 bits.
+        spec = self.spec(flights=12)
+        self.campaign(spec, "--out", self.dir / "rows.csv", "--quiet")
+        rows = data_rows(self.dir / "rows.csv")
+        header = rows[0].split(",")
+        table = [dict(zip(header, r.split(","))) for r in rows[1:] if ",bb-fbsmc," in r]
+        for row in table:
+            self.assertLess(int(row["noise_seed"]), 2**63, row["flight"])
+        high = [r for r in table if int(r["noise_seed"]) >= 2**62][:3]
+        low = [r for r in table if int(r["noise_seed"]) < 2**62][:2]
+        self.assertGreater(len(high), 0)
+        self.assertGreater(len(low), 0)
+        metric_keys = header[header.index("samples") + 1:header.index("reason")]
+        for row in high + low:
+            flight = row["flight"]
+            scenario = self.dir / f"flight{flight}.toml"
+            cmd = self.campaign(spec, "--rerun", flight, "--controller", "bb-fbsmc", "--scenario-out", scenario)
+            self.assertIn("--seed " + row["noise_seed"] + "\n", cmd.stdout)
+            self.assertIn("\nseed = " + row["noise_seed"] + "  #", scenario.read_text())
+            flown = {}
+            flown["file"] = run(SIM, "--scenario", scenario, "--quiet", "--summary", "-")
+            flown["command"] = subprocess.run(cmd.stdout.strip().replace("bioquad_sim", SIM, 1) + " --quiet --summary -",
+                                              shell=True, capture_output=True, text=True)
+            for how, r in flown.items():
+                with self.subTest(flight=flight, how=how):
+                    self.assertEqual(r.returncode, 0, r.stderr)
+                    summary = json.loads(r.stdout)
+                    self.assertEqual(summary["noise_seed"], int(row["noise_seed"]))
+                    self.assertEqual(summary["status"], row["status"])
+                    self.assertEqual(summary["samples"], int(row["samples"]))
+                    self.assertEqual(summary["t_end_s"], float(row["t_end_s"]))
+                    # Both sides write the shortest text that round-trips: equal doubles are equal fields.
+                    for key in metric_keys:
+                        value = summary["metrics"][key]
+                        if value is None:
+                            self.assertEqual(row[key], "", key)
+                        else:
+                            self.assertEqual(float(row[key]), value, key)
+        # The seed keys' range is [0, 2^63 - 1]: a file with 2^63 is refused, naming the key and the range.
+        text = scenario.read_text().replace("\nseed = " + row["noise_seed"] + "  #", "\nseed = 9223372036854775808  #", 1)
+        scenario.write_text(text)
+        r = run(SIM, "--scenario", scenario, "--quiet")
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+        self.assertIn(": noise.seed: must be a whole number in [0, 2^63 - 1] (got 9223372036854775808)", r.stderr)
+
     def test_trajectories_of_failed_flights_and_progress_lines(self):
         # The start is 8 m off the helix: the largest error is 8 m plus a few micrometres that depend on the
         # sampled mass and the controller (measured: 8.0000001-8.0000094 m), so this bound fails some flights.

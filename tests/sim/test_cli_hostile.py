@@ -56,6 +56,13 @@ def make_files(d):
     (d / "newline_key.toml").write_text(scenario_text('"evil\\nkey\\u001b[31m" = 1\n'))
     (d / "esc_value.toml").write_text(scenario_text().replace('[vehicle]', '[vehicle]\n"x\\u001b[2J" = 2', 1))
     (d / "bad_seed.toml").write_text(re.sub(r"schema_version = (\d+)", r"schema_version = 0\1", scenario_text(), 1))
+    # Integers beyond TOML's signed 64 bits, which toml++ refuses as a syntax error: named by their key.
+    (d / "big_wind_seed.toml").write_text(scenario_text().replace("seed = 1  # seed of the turbulence",
+                                                                  "seed = 9223372036854775808", 1))
+    (d / "big_imu_seed.toml").write_text(scenario_text().replace("seed = 1  # seed of the IMU's errors",
+                                                                 "seed = 18446744073709551616", 1))
+    (d / "big_version.toml").write_text(re.sub(r"schema_version = (\d+)", "schema_version = 99999999999999999999",
+                                               scenario_text(), 1))
 
 
 # (arguments, words the one-line error must contain). --out {out} is added unless the case names --out
@@ -101,6 +108,9 @@ CASES = [
     (["--scenario", "{dir}/noise.toml", "--seed", "+5"], ["--seed", "not a whole number"]),
     (["--scenario", "{dir}/noise.toml", "--seed", ""], ["--seed"]),
     (["--scenario", "{dir}/noise.toml", "--seed", "18446744073709551616"], ["--seed", "not a whole number"]),
+    # the range of the scenario's seed keys (TOML integers are signed 64-bit)
+    (["--scenario", "{dir}/noise.toml", "--seed", "9223372036854775808"],
+     ["--seed", "'9223372036854775808' is not a whole number in [0, 2^63 - 1]"]),
     (["--scenario", "disturbed", "--duration", "10000.000001", "--rate", "1", "--log-rate", "1"],
      ["--duration", "duration 10000.000001 s is not a whole number of log periods"]),
     (["--scenario", "disturbed", "--duration", "0.30000001", "--rate", "10", "--log-rate", "10"],
@@ -124,6 +134,12 @@ CASES = [
     (["--scenario", "{deep_multiline}"], ["deep_multiline.toml:", "nested more than 32 deep"]),
     (["--scenario", "{huge}"], ["huge.toml: the file has", "bytes, more than the limit of 1048576"]),
     (["--scenario", "{bad_seed}"], ["bad_seed.toml:2:", "TOML syntax error", "leading zeroes"]),
+    (["--scenario", "{big_wind_seed}"],
+     ["big_wind_seed.toml:", ":8: wind.seed: must be a whole number in [0, 2^63 - 1] (got 9223372036854775808)"]),
+    (["--scenario", "{big_imu_seed}"],
+     ["big_imu_seed.toml:", ":8: imu.seed: must be a whole number in [0, 2^63 - 1] (got 18446744073709551616)"]),
+    (["--scenario", "{big_version}"],
+     ["big_version.toml:2:18: schema_version: 99999999999999999999 is not a TOML integer", "[-2^63, 2^63 - 1]"]),
 ]
 
 
@@ -299,7 +315,7 @@ class Hostile(unittest.TestCase):
 
     # --- what is accepted, and how it is written ---------------------------------------------------
     def test_seeds_are_decimal(self):
-        for text, value in (("08", 8), ("010", 10), ("0", 0), ("18446744073709551615", 2**64 - 1)):
+        for text, value in (("08", 8), ("010", 10), ("0", 0), ("9223372036854775807", 2**63 - 1)):
             with self.subTest(seed=text):
                 r = run("--scenario", self.dir / "noise.toml", "--seed", text, *SHORT, "--summary", "-")
                 self.assertEqual(r.returncode, 0, r.stderr)

@@ -110,7 +110,8 @@ std::optional<Campaign> load_campaign_file(const std::string& path, std::string&
 std::optional<Campaign> parse_campaign(const std::string& text, const std::string& origin, const std::string& dir,
                                        std::string& error);
 
-/// Flight i's sampled values (one per element of every Variation, in order) and its noise seed.
+/// Flight i's sampled values (one per element of every Variation, in order) and its noise seed (in
+/// [0, max_seed]: a scenario file holds it).
 struct FlightSample {
   long long flight = 0;
   std::vector<double> values;

@@ -64,6 +64,12 @@ struct Disturbances {
   Disturbance torque_B;  ///< M_d of [P] Eq. (1) [N m], body frame
 };
 
+/// The valid range of every seed: the scenario keys `noise.seed`, `wind.seed`, `imu.seed`,
+/// `position_sensor.seed` and `bioquad_sim --seed`, [0, max_seed]. TOML integers are signed 64-bit, so a
+/// larger seed could not be written to a scenario file (and a campaign's noise seeds are drawn in it).
+inline constexpr std::uint64_t max_seed = (std::uint64_t(1) << 63) - 1;
+inline constexpr const char* seed_range_text = "[0, 2^63 - 1]";
+
 /// Gaussian noise on what the controller measures: x_measured = x + sigma n, n ~ N(0, 1) per axis, drawn
 /// at every control sample from one generator seeded with `seed` (deterministic; noise.hpp).
 struct SensorNoise {
