@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <bioquad/plant.hpp>
+#include <cstring>
 #include <random>
 
 namespace {
@@ -108,6 +109,38 @@ TYPED_TEST(PlantTest, PackedOrderIsPositionVelocityEulerRates) {
   EXPECT_EQ(y.v_W, x.v_W);
   EXPECT_EQ(y.euler, x.euler);
   EXPECT_EQ(y.w_B, x.w_B);
+}
+
+TYPED_TEST(PlantTest, PackedDerivativeIsThePlantStateDerivativeBitForBit) {
+  // GIVEN random states and inputs with every term of Eq. (1) present (disturbance force and moment, an
+  // aerodynamic force, a rotor inertia), and states with exact zeros of either sign
+  using S = TypeParam;
+  VehicleParams<S> v = this->veh;
+  v.rotor_inertia_kgm2 = S(3e-5);
+  this->set_vehicle(v);
+  for (int i = 0; i < 200; ++i) {
+    PlantState<S> x = this->random_state(4);
+    if (i % 4 == 1) x.w_B = Vec3<S>(S(0), S(-0.0), S(0));
+    if (i % 4 == 2) x.euler.x() = S(-0.0);
+    PlantInput<S> u;
+    u.rotor_speed_radps = this->random_speeds(0, 700);
+    if (i % 2 == 0) {
+      u.dv_W = this->uniform3(-0.5, 0.5);
+      u.F_d_W = this->uniform3(-0.1, 0.1);
+      u.M_d_B = this->uniform3(-0.01, 0.01);
+    }
+    const bioquad::Wrench<S> w = this->mixer.wrench(u.rotor_speed_radps);
+    // WHEN the derivative is taken on the packed state (as the simulator's integrators do)
+    const typename PlantState<S>::Packed x_packed = x.pack();
+    S dx_packed[12];
+    bioquad::derivative(this->veh, w, x_packed.data(), u, dx_packed);
+    // THEN it is the PlantState form's, bit for bit (the same operations in the same order)
+    const typename PlantState<S>::Packed expected = bioquad::derivative(this->veh, w, x, u).pack();
+    for (int k = 0; k < 12; ++k) {
+      S e = expected[k], got = dx_packed[k];
+      ASSERT_EQ(0, std::memcmp(&e, &got, sizeof(S))) << "i = " << i << ", component " << k << ": " << e << " vs " << got;
+    }
+  }
 }
 
 TYPED_TEST(PlantTest, DerivativeEqualsNewtonEulerWithRotationMatrices) {

@@ -35,21 +35,23 @@ template <typename Scalar> struct PlantInput {
   Vec3<Scalar> M_d_B = Vec3<Scalar>::Zero();  ///< aerodynamic moment M_d [N m]; [P] gives none
 };
 
-/// [P] Eq. (1) with the corrected Eq. (2) (rotation.hpp) and the rotor model of Eq. (4) (mixer.hpp):
-///   dp_W/dt  = v_W
-///   dv_W/dt  = m^-1 [R_WB T_B + F_d + dv],  R_WB T_B = T R_WB e3 - m g e3   (paper-notes E3, F1)
-///   dTheta/dt = R_Theta w_B                                                [P] Eq. (3)
-///   dw_B/dt  = I^-1 [tau_B + G_a - w_B x (I w_B) + M_d]
-/// G_a = J_r (w1 - w2 + w3 - w4) [q, -p, 0] is the rotors' gyroscopic torque (spin directions in types.hpp;
-/// zero with the default J_r = 0). At |theta| = pi/2 dTheta/dt is unbounded: check euler_singular().
-/// `w` is the rotors' wrench allocation.wrench(u.rotor_speed_radps), Eq. (4): an integrator that holds the
-/// rotor speeds over a step computes it once for every evaluation (the overload below computes it).
-template <typename Scalar>
-PlantState<Scalar> derivative(const VehicleParams<Scalar>& v, const Wrench<Scalar>& w, const PlantState<Scalar>& x,
-                              const PlantInput<Scalar>& u) noexcept {
+namespace detail {
+
+/// A packed state vector (PlantState::Packed order) seen as PlantState's members, without a copy.
+template <typename Scalar, typename Vec> struct PackedPlantView {
+  Vec p_W, v_W, euler, w_B;
+  template <typename Pointer>
+  explicit PackedPlantView(Pointer x) noexcept : p_W(x), v_W(x + 3), euler(x + 6), w_B(x + 9) {}
+  Euler<Scalar> attitude() const noexcept { return {euler[0], euler[1], euler[2]}; }
+};
+
+/// The body of derivative() below for any X and DX with PlantState's members (PlantState itself, or
+/// PackedPlantView on the integrators' vectors): one set of operations in one order for both forms.
+template <typename Scalar, typename X, typename DX>
+void plant_derivative(const VehicleParams<Scalar>& v, const Wrench<Scalar>& w, const X& x, const PlantInput<Scalar>& u,
+                      DX& dx) noexcept {
   const Euler<Scalar> att = x.attitude();
   const EulerTrig<Scalar> trig = EulerTrig<Scalar>::of(att);  // shared by R_WB e3 and R_Theta
-  PlantState<Scalar> dx;
   // [P] Eq. (1), line 1
   dx.p_W = x.v_W;
   // [P] Eq. (1), line 2 (printed as dTheta/dt: paper-notes E3), with T_B = T e3 - m g R^T e3
@@ -62,7 +64,35 @@ PlantState<Scalar> derivative(const VehicleParams<Scalar>& v, const Wrench<Scala
   const Vec3<Scalar> G_a = v.rotor_inertia_kgm2 * rotor_net * Vec3<Scalar>(x.w_B.y(), -x.w_B.x(), Scalar(0));
   const Vec3<Scalar> Iw = v.inertia_kgm2.cwiseProduct(x.w_B);
   dx.w_B = (w.tau_B + G_a - x.w_B.cross(Iw) + u.M_d_B).cwiseQuotient(v.inertia_kgm2);
+}
+
+}  // namespace detail
+
+/// [P] Eq. (1) with the corrected Eq. (2) (rotation.hpp) and the rotor model of Eq. (4) (mixer.hpp):
+///   dp_W/dt  = v_W
+///   dv_W/dt  = m^-1 [R_WB T_B + F_d + dv],  R_WB T_B = T R_WB e3 - m g e3   (paper-notes E3, F1)
+///   dTheta/dt = R_Theta w_B                                                [P] Eq. (3)
+///   dw_B/dt  = I^-1 [tau_B + G_a - w_B x (I w_B) + M_d]
+/// G_a = J_r (w1 - w2 + w3 - w4) [q, -p, 0] is the rotors' gyroscopic torque (spin directions in types.hpp;
+/// zero with the default J_r = 0). At |theta| = pi/2 dTheta/dt is unbounded: check euler_singular().
+/// `w` is the rotors' wrench allocation.wrench(u.rotor_speed_radps), Eq. (4): an integrator that holds the
+/// rotor speeds over a step computes it once for every evaluation (the overload below computes it).
+template <typename Scalar>
+PlantState<Scalar> derivative(const VehicleParams<Scalar>& v, const Wrench<Scalar>& w, const PlantState<Scalar>& x,
+                              const PlantInput<Scalar>& u) noexcept {
+  PlantState<Scalar> dx;
+  detail::plant_derivative(v, w, x, u, dx);
   return dx;
+}
+/// The same on packed states (PlantState::Packed order), for integrators: reads x[0..11], writes
+/// dx[0..11] (the two must not overlap), without a PlantState on either side. The same numbers as the
+/// overload above, bit for bit (test_plant).
+template <typename Scalar>
+void derivative(const VehicleParams<Scalar>& v, const Wrench<Scalar>& w, const Scalar* x, const PlantInput<Scalar>& u,
+                Scalar* dx) noexcept {
+  const detail::PackedPlantView<Scalar, Eigen::Map<const Vec3<Scalar>>> in(x);
+  detail::PackedPlantView<Scalar, Eigen::Map<Vec3<Scalar>>> out(dx);
+  detail::plant_derivative(v, w, in, u, out);
 }
 template <typename Scalar>
 PlantState<Scalar> derivative(const VehicleParams<Scalar>& v, const RotorAllocation<Scalar>& allocation,

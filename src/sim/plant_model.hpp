@@ -21,7 +21,8 @@ class PlantModel {
         has_smooth_force_(!s.disturbance.force_W.sinusoids.empty() || !s.disturbance.force_W.gusts.empty()),
         has_smooth_torque_(!s.disturbance.torque_B.sinusoids.empty() || !s.disturbance.torque_B.gusts.empty()),
         wind_(s.wind, s.duration_s),
-        has_drag_(s.drag.enabled()) {}
+        has_drag_(s.drag.enabled()),
+        held_only_(!has_smooth_force_ && !has_smooth_torque_ && !has_drag_) {}
 
   const Scenario& scenario() const noexcept { return scenario_; }
   /// 12, or 16 with motor lag.
@@ -70,31 +71,34 @@ class PlantModel {
   }
   /// The same for a state vector of known layout: Lag must be motor_lag().
   template <bool Lag> bool rhs(double t, const double* y, double* ydot) const noexcept {
-    Eigen::Map<Packed> dx(ydot);
-    if (!Lag && !has_smooth_force_ && !has_smooth_torque_ && !has_drag_) {
+    derivative<Lag>(t, y, ydot);
+    return all_finite(Eigen::Map<const Eigen::Matrix<double, plant_size + (Lag ? rotor_size : 0), 1>>(ydot));
+  }
+  /// rhs() without the finiteness test, for the Runge-Kutta methods: a derivative that is not finite
+  /// leaves a state that is not, which the simulator reports after the segment.
+  template <bool Lag> void derivative(double t, const double* y, double* ydot) const noexcept {
+    if (!Lag && held_only_) {
       // The common case: every input held over the segment, the rotors' wrench with them (hold()).
-      dx = derivative(scenario_.vehicle, held_wrench_, plant_state(y), input_).pack();
-      return all_finite(dx);
+      bioquad::derivative(scenario_.vehicle, held_wrench_, y, input_, ydot);
+      return;
     }
     PlantInput<double> u = input_;
     if (has_smooth_force_) u.dv_W += scenario_.disturbance.force_W.smooth_at(t);
     if (has_smooth_torque_) u.M_d_B += scenario_.disturbance.torque_B.smooth_at(t);
-    bool finite = true;
     if constexpr (Lag) {
       const Eigen::Map<const Vec4<double>> w(y + plant_size);
       Eigen::Map<Vec4<double>> dw(ydot + plant_size);
       dw = (input_.rotor_speed_radps - w) / scenario_.motor->time_constant_s;
       u.rotor_speed_radps = w;
-      finite = all_finite(dw);
     }
-    const PlantState<double> x = plant_state(y);
-    if (has_drag_)
-      dx = derivative_in_air(scenario_.vehicle, mixer_, scenario_.drag, x, u, wind_.at(t)).pack();
-    else if (Lag)  // the rotor speeds are states: their wrench changes within the segment
-      dx = derivative(scenario_.vehicle, mixer_, x, u).pack();
-    else
-      dx = derivative(scenario_.vehicle, held_wrench_, x, u).pack();
-    return finite && all_finite(dx);
+    if (has_drag_) {
+      Eigen::Map<Packed> dx(ydot);
+      dx = derivative_in_air(scenario_.vehicle, mixer_, scenario_.drag, plant_state(y), u, wind_.at(t)).pack();
+    } else if (Lag) {  // the rotor speeds are states: their wrench changes within the segment
+      bioquad::derivative(scenario_.vehicle, mixer_.wrench(u.rotor_speed_radps), y, u, ydot);
+    } else {
+      bioquad::derivative(scenario_.vehicle, held_wrench_, y, u, ydot);
+    }
   }
 
  private:
@@ -105,6 +109,7 @@ class PlantModel {
   bool has_smooth_force_, has_smooth_torque_;
   WindField wind_;
   bool has_drag_;
+  bool held_only_;  ///< no smooth disturbance term and no drag: the right-hand side is derivative() alone
 };
 
 }  // namespace bioquad::sim

@@ -48,7 +48,7 @@ template <int N> class RungeKutta final : public Integrator {
 
  private:
   static constexpr bool lag = N == PlantModel::plant_size + PlantModel::rotor_size;
-  void f(double t, const Vec& y, Vec& dy) const noexcept { model_.template rhs<lag>(t, y.data(), dy.data()); }
+  void f(double t, const Vec& y, Vec& dy) const noexcept { model_.template derivative<lag>(t, y.data(), dy.data()); }
 
   /// Equal steps no longer than the substep (a segment cut short by a breakpoint takes fewer). A step
   /// whose derivative is not finite leaves a state that is not: the simulator reports it.
