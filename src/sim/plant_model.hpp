@@ -32,6 +32,9 @@ class PlantModel {
   const WindField& wind() const noexcept { return wind_; }
   /// True when the scenario has drag, so the wind reaches the plant: its grid points are then breakpoints.
   bool has_drag() const noexcept { return has_drag_; }
+  /// True when the force (torque) disturbance has a smooth term (a sinusoid or a gust).
+  bool has_smooth_force() const noexcept { return has_smooth_force_; }
+  bool has_smooth_torque() const noexcept { return has_smooth_torque_; }
 
   /// The inputs held over the next segment: the rotor command (within the plant's limits; with motor
   /// lag, what the rotor states follow) and the disturbances' constant and step parts.

@@ -1,6 +1,7 @@
 #include <bioquad/sim/simulator.hpp>
 #include <bioquad/sim/text.hpp>
 
+#include "held_disturbance.hpp"
 #include "integrator.hpp"
 #include "onboard_estimator.hpp"
 #include "safety_limits.hpp"
@@ -81,11 +82,12 @@ bool rotors_at_limits(const MixerOutput<double>& m, double min_radps, double max
 /// What the controller is given at each sample: the truth plus the scenario's [noise], or with
 /// estimator = "complementary" the estimate of the onboard estimator (onboard_estimator.hpp).
 struct ControllerView {
-  explicit ControllerView(const Scenario& s) : noise(s.noise) {
+  explicit ControllerView(const Scenario& s) : noise(s.noise), truth(!s.noise && s.estimator == EstimatorKind::truth) {
     if (s.estimator != EstimatorKind::truth) onboard.emplace(s);
   }
   SensorModel noise;
   std::optional<OnboardEstimator> onboard;
+  bool truth;  ///< neither noise nor an estimator: the controller is given the state itself
 };
 
 /// The hybrid loop: at each control sample the safety limits, the sensor model and the controller; between
@@ -97,20 +99,31 @@ struct Simulator::Impl {
   Scenario scenario;
   PlantModel model;
   std::unique_ptr<Integrator> integrator;
+  HeldDisturbance force_held, torque_held;  ///< the disturbances' held parts, stepped forward with the loop
+  const double merge_floor_s;               ///< merge_tolerance_s's floor, 1e-9 control periods
+  const bool has_state_limits;              ///< an altitude or tilt limit: check_state_limits has work
+  IntegratorFailure why;                    ///< set by the integrator when a segment fails
 
-  Impl(const Scenario& s, Restart restart) : scenario(s), model(scenario), integrator(make_integrator(model, restart)) {}
+  Impl(const Scenario& s, Restart restart)
+      : scenario(s),
+        model(scenario),
+        integrator(make_integrator(model, restart)),
+        force_held(scenario.disturbance.force_W),
+        torque_held(scenario.disturbance.torque_B),
+        merge_floor_s(1e-9 / scenario.control_rate_hz),
+        has_state_limits(scenario.limits.altitude_min_m || scenario.limits.altitude_max_m ||
+                         scenario.limits.tilt_max_rad) {}
 
   PlantState<double> state() const noexcept { return PlantModel::plant_state(integrator->state()); }
   Vec4<double> rotor_speeds() const noexcept { return model.rotor_speeds(integrator->state()); }
 
   /// Integrates from t0 to exactly t1 with the current input held, then checks the state.
   bool integrate_segment(double t0, double t1, RunResult& r) {
-    IntegratorFailure why;
     if (!integrator->advance(t0, t1, r.stats, why)) return fail(r, Fault::integrator, why.t_s, why.what);
-    const PlantState<double> x = state();
-    if (!all_finite(x.pack()) || !all_finite(rotor_speeds()))
+    const double* y = integrator->state();
+    if (!all_finite(Eigen::Map<const PlantModel::Packed>(y)) || !all_finite(rotor_speeds()))
       return fail(r, Fault::non_finite_state, t1, "the state is not finite");
-    if (attitude_singular(scenario.limits, x.euler.y()))
+    if (attitude_singular(scenario.limits, y[7]))  // theta: PlantState::Packed order
       return fail(r, Fault::euler_singularity, t1, "the pitch angle reached the Euler-angle singularity");
     return true;
   }
@@ -126,43 +139,43 @@ struct Simulator::Impl {
   /// t (CVODE refuses a segment shorter than about 2 rounding units of t: CV_TOO_CLOSE). Steps written
   /// as decimal sums (0.1 * 3 = 0.30000000000000004) land within a few rounding units of a sample.
   double merge_tolerance_s(double t) const noexcept {
-    return std::max(1e-9 / scenario.control_rate_hz, 16 * std::numeric_limits<double>::epsilon() * std::abs(t));
+    return std::max(merge_floor_s, 16 * std::numeric_limits<double>::epsilon() * std::abs(t));
+  }
+
+  /// Moves both disturbances' held parts to the segment starting at boundary t: every step at or before
+  /// t + merge_tolerance_s(t) has happened (a step just after a boundary is merged into it).
+  void seek_held(double t) noexcept {
+    const double after = t + merge_tolerance_s(t);
+    force_held.seek(after);
+    torque_held.seek(after);
   }
 
   /// The disturbances as a sample at t reports them: the held part as the segment starting at t holds it,
-  /// so the log shows what the plant is given.
+  /// so the log shows what the plant is given (seek_held(t) first). The smooth part only where there is
+  /// one (its zero sum, added, changes nothing).
   Vec3<double> force_at_sample(double t) const noexcept {
     const Disturbance& d = scenario.disturbance.force_W;
-    return d.held_at(t + merge_tolerance_s(t)) + d.smooth_at(t);
+    return force_held.held() + (model.has_smooth_force() ? d.smooth_at(t) : Vec3<double>::Zero());
   }
   Vec3<double> torque_at_sample(double t) const noexcept {
     const Disturbance& d = scenario.disturbance.torque_B;
-    return d.held_at(t + merge_tolerance_s(t)) + d.smooth_at(t);
+    return torque_held.held() + (model.has_smooth_torque() ? d.smooth_at(t) : Vec3<double>::Zero());
   }
 
-  /// The next segment boundary after t within a period ending at t1: the first breakpoint (of either
-  /// disturbance, or with drag a grid point of the wind, where its slope changes) later than
-  /// t + merge_tolerance_s(t), or t1 when that breakpoint is not earlier than
+  /// One control period [t0, t1) with the rotor command held (already within the plant's own limits:
+  /// within_plant_limits), split at every disturbance step inside it. A segment from boundary t ends at
+  /// the first breakpoint (of either disturbance, or with drag a grid point of the wind, where its slope
+  /// changes) later than t + merge_tolerance_s(t), or at t1 when that breakpoint is not earlier than
   /// t1 - merge_tolerance_s(t1) (it is then merged into the sample at t1 and starts the next period).
   /// So every segment is longer than the merge tolerance and no step is lost or applied twice.
-  double next_boundary(double t, double t1) const noexcept {
-    const Disturbances& d = scenario.disturbance;
-    const double after = t + merge_tolerance_s(t);
-    double b = std::min(d.force_W.next_breakpoint_after(after), d.torque_B.next_breakpoint_after(after));
-    if (model.has_drag()) b = std::min(b, model.wind().next_knot_after(after));
-    return b < t1 - merge_tolerance_s(t1) ? b : t1;
-  }
-
-  /// One control period [t0, t1): rotor command held (within the plant's own limits), split at every
-  /// disturbance step inside it (merged with the samples and each other as next_boundary says). The
-  /// disturbances' held part for a segment starting at boundary t: every step at or before
-  /// t + merge_tolerance_s(t) has happened (a step just after a boundary is merged into it).
-  bool integrate_period(double t0, double t1, const Vec4<double>& rotor_speed_radps, RunResult& r) {
-    const Vec4<double> command = within_plant_limits(rotor_speed_radps);
+  bool integrate_period(double t0, double t1, const Vec4<double>& command, RunResult& r) {
+    const double merged_into_t1 = t1 - merge_tolerance_s(t1);
     for (double t = t0; t < t1;) {
-      const double t_next = next_boundary(t, t1);
-      const double t_held = t + merge_tolerance_s(t);
-      model.hold(command, scenario.disturbance.force_W.held_at(t_held), scenario.disturbance.torque_B.held_at(t_held));
+      seek_held(t);
+      double b = std::min(force_held.next_breakpoint(), torque_held.next_breakpoint());
+      if (model.has_drag()) b = std::min(b, model.wind().next_knot_after(t + merge_tolerance_s(t)));
+      const double t_next = b < merged_into_t1 ? b : t1;
+      model.hold(command, force_held.held(), torque_held.held());
       if (!integrate_segment(t, t_next, r)) return false;
       t = t_next;
     }
@@ -218,27 +231,29 @@ struct Simulator::Impl {
     for (long long k = 0; k <= n; ++k) {
       const double t = double(k) / rate;  // never accumulated
       const PlantState<double> x = state();
-      if (!measure(view, k, t, x, measured)) {
+      if (!view.truth && !measure(view, k, t, x, measured)) {
         fail(r, Fault::controller_rejected, t, "the estimator rejected a sensor sample");
         break;
       }
+      const PlantState<double>& given = view.truth ? x : measured;
       const ReferenceSample<double> ref = reference.sample(t);
-      if (controller.update(ref, measured, dt_s) != StepResult::ok) {
+      if (controller.update(ref, given, dt_s) != StepResult::ok) {
         fail(r, Fault::controller_rejected, t, "the controller rejected its input");
         break;
       }
+      seek_held(t);
       const Vec3<double> dv = force_at_sample(t), dtau = torque_at_sample(t), wind = model.wind().at(t);
-      const Vec4<double> rotors =
-          scenario.motor ? rotor_speeds() : within_plant_limits(controller.output().mixer.rotor_speed_radps);
+      const Vec4<double> command = within_plant_limits(controller.output().mixer.rotor_speed_radps);
+      const Vec4<double> rotors = scenario.motor ? rotor_speeds() : command;
       r.t_end_s = t;
-      if (!observer.on_sample({k, t, ref, x, measured, controller.output(), dv, dtau, rotors, wind})) {
+      if (!observer.on_sample({k, t, ref, x, given, controller.output(), dv, dtau, rotors, wind})) {
         r.status = RunStatus::stopped;
         break;
       }
-      if (!fail(r, t, check_state_limits(scenario.limits, x)) ||
+      if ((has_state_limits && !fail(r, t, check_state_limits(scenario.limits, x))) ||
           !fail(r, t, saturation.update(t, controller.output())))
         break;
-      if (k == n || !integrate_period(t, double(k + 1) / rate, controller.output().mixer.rotor_speed_radps, r)) break;
+      if (k == n || !integrate_period(t, double(k + 1) / rate, command, r)) break;
     }
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     return r;
@@ -264,6 +279,7 @@ struct Simulator::Impl {
     s.t_s = t;
     s.state = state();
     s.reference = as_reference(scenario.reference).sample(t);
+    seek_held(t);
     s.dv_W = force_at_sample(t);
     s.dtau_B = torque_at_sample(t);
     s.wind_W = model.wind().at(t);
@@ -292,7 +308,7 @@ struct Simulator::Impl {
     SteppedSample& s = stepping->sample;
     const double t1 = double(s.k + 1) / scenario.control_rate_hz;
     if (!fail(s.result, s.t_s, stepping->saturation.update(s.t_s, command)) ||
-        !integrate_period(s.t_s, t1, command.mixer.rotor_speed_radps, s.result)) {
+        !integrate_period(s.t_s, t1, within_plant_limits(command.mixer.rotor_speed_radps), s.result)) {
       s.done = true;
       return s;
     }

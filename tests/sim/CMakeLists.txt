@@ -4,6 +4,7 @@
 bioquad_add_test(test_sim
   test_air.cpp
   test_end_to_end.cpp
+  test_held_disturbance.cpp
   test_metrics.cpp
   test_output.cpp
   test_scenario_file.cpp
