@@ -12,6 +12,7 @@ import json
 import os
 import platform
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -38,6 +39,7 @@ def processes(args):
     base = [args.sim, "--scenario", "disturbed", "--quiet"]
     cases = [
         ("1khz_100s_no_csv", ["--rate", "1000", "--controller", "bb-fbsmc"]),
+        ("1khz_100s_rk4_no_csv", ["--rate", "1000", "--controller", "bb-fbsmc", "--integrator", "rk4"]),
         ("1khz_100s_csv_100hz", ["--rate", "1000", "--controller", "bb-fbsmc", "--out", csv, "--summary", summary]),
         ("1khz_100s_csv_full", ["--rate", "1000", "--log-rate", "1000", "--controller", "bb-fbsmc", "--out", csv]),
         ("1khz_long_csv_100hz", ["--rate", "1000", "--controller", "bb-fbsmc", "--duration", str(args.long),
@@ -48,14 +50,20 @@ def processes(args):
     out = {"long_duration_s": args.long, "runs": {}}
     for name, extra in cases:
         best = None
-        for _ in range(2 if "long" not in name else 1):
+        walls = []
+        # The rk4 flight is short (tens of ms), so its figure is the median of more runs; the others the best of 2.
+        for _ in range(1 if "long" in name else 9 if "rk4" in name else 2):
             r = run_process(args.rss, base + extra)
             r["csv_bytes"] = os.path.getsize(csv) if os.path.exists(csv) and "--out" in extra else 0
+            walls.append(r["wall_s"])
             if best is None or r["wall_s"] < best["wall_s"]:
                 best = r
             for f in (csv, summary):
                 if os.path.exists(f):
                     os.unlink(f)
+        if "rk4" in name:
+            best["wall_s"] = statistics.median(walls)
+            best["wall_s_all"] = walls
         out["runs"][name] = best
         print(f"bench: {name}: {best['wall_s']:.3f} s, {best['max_rss_kib'] / 1024:.1f} MiB, exit {best['exit']}",
               file=sys.stderr)
@@ -147,6 +155,7 @@ CATEGORIES = [  # (category, regex on the callgrind function line), first match 
     ("controller: angle + rate laws", r"angle_step|rate_step|attitude_control"),
     ("controller: mixer", r"mixer|mix<|max_yaw_fraction"),
     ("controller: cascade glue (copies, checks)", r"cascade|Controller<|types\.hpp"),
+    ("Runge-Kutta integrator (runge_kutta.cpp)", r"RungeKutta|runge_kutta"),
     ("simulator loop and metrics", r"metrics|Simulator::Impl::run|integrate_segment|integrate_period|ObserverList"),
     ("libc (memcpy, malloc, ...)", r"libc\.so|/string/|memcpy|memset|malloc|free"),
 ]
@@ -249,7 +258,7 @@ def report(args):
         s = callgrind_split(os.path.join(raw, f"cg_{name}.txt"), per)
         if s:
             prof[name] = s
-    for name in ["sim_1khz", "sim_1khz_csv"]:
+    for name in ["sim_1khz", "sim_1khz_csv", "sim_1khz_rk4"]:
         samples = None
         s = callgrind_split(os.path.join(raw, f"cg_{name}.txt"), 1)
         if s:
@@ -285,6 +294,14 @@ def report(args):
         p = procs["runs"].get("1khz_100s_no_csv", {})
         target("100 s disturbed at 1 kHz, no CSV", w, "s", "<= 0.1 s", w <= 0.1,
                f"Simulator::run, min of repetitions; the whole bioquad_sim process {p.get('wall_s', float('nan')):.3f} s")
+    p = procs["runs"].get("1khz_100s_no_csv")
+    if p:
+        target("100 s disturbed at 1 kHz, CVODE (adams), no CSV: the whole bioquad_sim process", p["wall_s"], "s",
+               "<= 0.1 s", p["wall_s"] <= 0.1, "best of 2 runs, start-up included")
+    p = procs["runs"].get("1khz_100s_rk4_no_csv")
+    if p:
+        target("100 s disturbed at 1 kHz, rk4, no CSV: the whole bioquad_sim process", p["wall_s"], "s", "<= 0.03 s",
+               p["wall_s"] <= 0.03, f"median of {len(p.get('wall_s_all', [0]))} runs, start-up included")
     if "1kHz/bb-fbsmc/csv_full_rate" in sims:
         w = sims["1kHz/bb-fbsmc/csv_full_rate"]["wall_s"]
         target("100 s disturbed at 1 kHz, full-rate CSV", w, "s", "<= 0.25 s", w <= 0.25,

@@ -102,6 +102,8 @@ if command -v valgrind >/dev/null 2>&1; then
     --controller bb-fbsmc --duration "$PROFILE_S" --quiet
   cg sim_1khz_csv '*Simulator::run*' "$BUILD_DIR/apps/bioquad_sim" --scenario disturbed --rate 1000 \
     --log-rate 1000 --controller bb-fbsmc --duration "$PROFILE_S" --quiet --out /dev/null
+  cg sim_1khz_rk4 '*Simulator::run*' "$BUILD_DIR/apps/bioquad_sim" --scenario disturbed --rate 1000 \
+    --controller bb-fbsmc --integrator rk4 --duration "$PROFILE_S" --quiet
 else
   log "valgrind not available: the instruction profiles are left out of the report"
 fi

@@ -79,7 +79,9 @@ class PlantModel {
   }
   /// rhs() without the finiteness test, for the Runge-Kutta methods: a derivative that is not finite
   /// leaves a state that is not, which the simulator reports after the segment.
-  template <bool Lag> void derivative(double t, const double* y, double* ydot) const noexcept {
+  /// One function with the plant's derivative inlined into it ([[gnu::flatten]]): the packed views and the
+  /// held inputs stay in registers, and the Runge-Kutta stages call it directly.
+  template <bool Lag> [[gnu::flatten]] void derivative(double t, const double* y, double* ydot) const noexcept {
     if (!Lag && held_only_) {
       // The common case: every input held over the segment, the rotors' wrench with them (hold()).
       bioquad::derivative(scenario_.vehicle, held_wrench_, y, input_, ydot);
