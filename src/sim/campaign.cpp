@@ -9,6 +9,7 @@
 
 #include <bioquad/sim/schema.hpp>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -203,6 +204,8 @@ std::optional<Scenario> flight_scenario(const Campaign& c, const FlightSample& f
   const CampaignController& k = c.controllers[ci];
   s.kind = k.kind;
   s.control_rate_hz = k.control_rate_hz;
+  std::vector<NumericSetting> settings;
+  settings.reserve(f.values.size());
   std::size_t j = 0;
   for (const Variation& v : c.vary)
     for (std::size_t e = 0; e < v.elements; ++e, ++j) {
@@ -211,8 +214,9 @@ std::optional<Scenario> flight_scenario(const Campaign& c, const FlightSample& f
         why = element_name(v, e) + " = " + number(x) + " is outside its valid range " + v.range_text();
         return std::nullopt;
       }
-      set_numeric(s, v.key, e, x);
+      settings.push_back({v.key, e, x});
     }
+  set_numerics(s, settings);  // the loader resolved every key against the base scenario
   if (s.noise) s.noise->seed = f.noise_seed;
   if (std::optional<ScenarioError> problem = validate(s)) {
     why = problem->what();
@@ -375,6 +379,14 @@ FlightRow fly_with_trajectory(const Campaign& c, const FlightSample& f, std::siz
 long long run_campaign(const Campaign& c, const CampaignRun& run) {
   const std::size_t nc = c.controllers.size();
   const long long items = std::max(0LL, run.last - run.first) * (long long)nc;
+  // Each flight's controllers are taken costliest first (the highest control rate: the most samples), so
+  // the threads end their shard together instead of one finishing a 5 kHz flight alone. The order only
+  // decides when a row is flown, never what is in it.
+  std::vector<std::size_t> order(nc);
+  for (std::size_t i = 0; i < nc; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&c](std::size_t a, std::size_t b) {
+    return c.controllers[a].control_rate_hz > c.controllers[b].control_rate_hz;
+  });
   std::atomic<long long> next{0};
   std::atomic<long long> delivered{0};
   std::mutex lock;
@@ -384,7 +396,7 @@ long long run_campaign(const Campaign& c, const CampaignRun& run) {
       const long long n = next.fetch_add(1);
       if (n >= items) return;
       const long long flight = run.first + n / (long long)nc;
-      const std::size_t ci = std::size_t(n % (long long)nc);
+      const std::size_t ci = order[std::size_t(n % (long long)nc)];
       if (run.done && run.done(flight, ci)) continue;
       const FlightSample f = sample_flight(c, flight);
       FlightRow row = run.trajectories == Trajectories::all ? fly_with_trajectory(c, f, ci, run) : fly_flight(c, f, ci);

@@ -147,21 +147,26 @@ class Index {
 
   /// After a set through an entry: moves the stand-in it pointed into back into the scenario.
   void write_back(const Entry& e) {
-    const auto in = [&e](const void* begin, std::size_t size) {
-      const char* p = e.data ? reinterpret_cast<const char*>(e.data)
-                             : e.seed ? reinterpret_cast<const char*>(e.seed) : reinterpret_cast<const char*>(e.limit);
-      const char* b = static_cast<const char*>(begin);
-      return p >= b && p < b + size;
-    };
-    if (in(&noise_, sizeof noise_)) s_.noise = noise_;
-    if (in(&motor_, sizeof motor_)) s_.motor = motor_;
+    if (in(e, &noise_, sizeof noise_)) s_.noise = noise_;
+    if (in(e, &motor_, sizeof motor_)) s_.motor = motor_;
     if (waypoints_ && e.path.compare(0, 10, "reference.") == 0)
       s_.reference = Waypoints(waypoints_->waypoints, waypoints_->psi_rad);
+  }
+  /// Whether a set through e creates a section the scenario lacks (write_back() adds [noise] or [motor]
+  /// with the defaults this index took, the motor's from the plant as it was then).
+  bool creates(const Entry& e) const {
+    return (in(e, &noise_, sizeof noise_) && !s_.noise) || (in(e, &motor_, sizeof motor_) && !s_.motor);
   }
 
   static constexpr std::size_t npos = std::size_t(-1);
 
  private:
+  static bool in(const Entry& e, const void* begin, std::size_t size) {
+    const char* p = e.data ? reinterpret_cast<const char*>(e.data)
+                           : e.seed ? reinterpret_cast<const char*>(e.seed) : reinterpret_cast<const char*>(e.limit);
+    const char* b = static_cast<const char*>(begin);
+    return p >= b && p < b + size;
+  }
   void collect_timing() {
     Collect top(entries_, "");
     schema::timing_fields(top, s_);
@@ -439,16 +444,48 @@ bool get_numeric(const Scenario& s, std::string_view path, std::size_t i, double
   return true;
 }
 
+namespace {
+
+void assign(const Entry& e, std::size_t i, double value) {
+  if (e.limit != nullptr) *e.limit = value;
+  else if (e.seed != nullptr) *e.seed = value >= 0 && value <= max_exact_seed ? std::uint64_t(value) : 0;
+  else if (e.count != nullptr) *e.count = value >= -2e9 && value <= 2e9 ? int(value) : 0;
+  else e.data[i] = value;
+}
+
+}  // namespace
+
 bool set_numeric(Scenario& s, std::string_view path, std::size_t i, double value) {
   Index index(s);
   const Entry* e = index.at(path, i);
   if (e == nullptr) return false;
-  if (e->limit != nullptr) *e->limit = value;
-  else if (e->seed != nullptr) *e->seed = value >= 0 && value <= max_exact_seed ? std::uint64_t(value) : 0;
-  else if (e->count != nullptr) *e->count = value >= -2e9 && value <= 2e9 ? int(value) : 0;
-  else e->data[i] = value;
+  assign(*e, i, value);
   index.write_back(*e);
   return true;
+}
+
+std::size_t set_numerics(Scenario& s, const std::vector<NumericSetting>& settings) {
+  // Every entry points into s or into a stand-in that mirrors it (write_back() copies it in after each
+  // set), so one index serves, except where a set creates a section: that one is made as set_numeric()
+  // makes it, from the scenario as it is then (a new [motor] takes the plant's hover speed at that
+  // point), and the index is taken again after it.
+  std::optional<Index> index;
+  std::size_t done = 0;
+  for (const NumericSetting& k : settings) {
+    if (!index) index.emplace(s);
+    std::size_t i = k.element;
+    const Entry* e = index->at(k.path, i);
+    if (e == nullptr) return done;
+    if (index->creates(*e)) {
+      index.reset();
+      if (!set_numeric(s, k.path, k.element, k.value)) return done;
+    } else {
+      assign(*e, i, k.value);
+      index->write_back(*e);
+    }
+    ++done;
+  }
+  return done;
 }
 
 std::vector<KeyInfo> numeric_keys(const Scenario& s) {

@@ -16,11 +16,15 @@ class SensorModel {
       : noise_(noise), normal_(noise ? noise->seed : 0) {}
   PlantState<double> measure(const PlantState<double>& x) noexcept {
     if (!noise_) return x;
+    double n[12];  // the 12 numbers of this sample at once: the same as 12 calls of next(), fewer calls
+    normal_.fill(n, 12);
     PlantState<double> m = x;
-    m.p_W += normal_.next(noise_->position_m);
-    m.v_W += normal_.next(noise_->velocity_mps);
-    m.euler += normal_.next(noise_->attitude_rad);
-    m.w_B += normal_.next(noise_->rate_radps);
+    for (int i = 0; i < 3; ++i) {
+      m.p_W[i] += noise_->position_m[i] * n[i];
+      m.v_W[i] += noise_->velocity_mps[i] * n[3 + i];
+      m.euler[i] += noise_->attitude_rad[i] * n[6 + i];
+      m.w_B[i] += noise_->rate_radps[i] * n[9 + i];
+    }
     return m;
   }
 

@@ -64,8 +64,10 @@ class BoundsCheck {
  public:
   BoundsCheck(Checks& c, std::string prefix) : c_(c), prefix_(std::move(prefix)) {}
 
+  // Each check builds its message only when it fails (a campaign validates every flight's scenario).
   void number(const Key& k, double x) {
     const Bounds& b = k.bounds;
+    if (c_.failed() || b.contains(x)) return;
     const std::string key = prefix_ + k.name;
     if (b.text == nullptr && std::isfinite(b.lo) && std::isfinite(b.hi)) {  // a closed range of numbers
       c_.require(std::isfinite(x), key, "must be a finite number (got " + number_text(x) + ")");
@@ -77,15 +79,18 @@ class BoundsCheck {
   template <int N> void vector(const Key& k, const Eigen::Matrix<double, N, 1>& v) {
     bool ok = true;
     for (int i = 0; i < N; ++i) ok = ok && k.bounds.contains(v[i]);
+    if (ok || c_.failed()) return;
     c_.require(ok, prefix_ + k.name, bound_text(k.bounds, true) + " (got " + numbers(v) + ")");
   }
   void flag(const Key&, bool) {}
   template <typename Choice, std::size_t N> void choice(const Key&, Choice, const schema::Named<Choice> (&)[N]) {}
   void seed(const Key& k, std::uint64_t x) {
+    if (c_.failed() || x <= max_seed) return;
     c_.require(x <= max_seed, prefix_ + k.name,
                std::string("must be a whole number in ") + seed_range_text + " (got " + std::to_string(x) + ")");
   }
   void count(const Key& k, int x) {
+    if (c_.failed() || k.bounds.contains(double(x))) return;
     c_.require(k.bounds.contains(double(x)), prefix_ + k.name,
                "must be a whole number in [" + number_text(k.bounds.lo) + ", " + number_text(k.bounds.hi) + "] (got " +
                    std::to_string(x) + ")");
@@ -118,6 +123,7 @@ template <typename T> void check_bounds(Checks& c, const std::string& prefix, co
 
 /// The rule of VehicleParams that relates two keys (the ranges are its table's).
 void check_rotor_speeds(Checks& c, const std::string& p, const VehicleParams<double>& v) {
+  if (v.rotor_speed_max_radps > v.rotor_speed_min_radps) return;
   c.require(v.rotor_speed_max_radps > v.rotor_speed_min_radps, p + "rotor_speed_max_radps",
             "must exceed rotor_speed_min_radps (" + number(v.rotor_speed_max_radps) + " <= " +
                 number(v.rotor_speed_min_radps) + ")");
@@ -130,6 +136,7 @@ void check_vehicle(Checks& c, const std::string& p, const VehicleParams<double>&
 
 /// [P] Eq. (8): the filter starts at E = 0 and stays inside [D, B] only if D <= 0 <= B (the bounds), D < B.
 void check_filter(Checks& c, const std::string& p, const ShuntingParams<double>& f) {
+  if ((f.D.array() < f.B.array()).all()) return;
   c.require((f.D.array() < f.B.array()).all(), p + ".D",
             "must be below B in every element, so the filter starts inside [D, B] (got D = " + numbers(f.D) +
                 ", B = " + numbers(f.B) + ")");
@@ -141,7 +148,8 @@ void check_controller(Checks& c, const ControllerParams<double>& k) {
   check_filter(c, "controller.position.position_filter", k.position.position_filter);
   check_filter(c, "controller.position.velocity_filter", k.position.velocity_filter);
   const RateParams<double>& r = k.rate;
-  c.require((r.delta_lower.array() <= r.delta_upper.array()).all(), "controller.rate.delta_lower",
+  if (!(r.delta_lower.array() <= r.delta_upper.array()).all())
+    c.require(false, "controller.rate.delta_lower",
             "must not exceed delta_upper in any element (got " + numbers(r.delta_lower) + ")");
   check_filter(c, "controller.rate.bsmc.filter", r.bsmc.filter);
   check_filter(c, "controller.rate.fbsmc.filter", r.fbsmc.filter);

@@ -16,17 +16,30 @@ class NormalSource {
   explicit NormalSource(std::uint64_t seed) noexcept : engine_(seed) {}
 
   /// The next N(0, 1) number. Box-Muller gives two from two uniforms; the second is kept for the next call.
-  double next() noexcept;
+  double next() noexcept {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    double first = 0;
+    pair(first, spare_);
+    has_spare_ = true;
+    return first;
+  }
   /// sigma (element-wise) times three fresh N(0, 1) numbers.
   Vec3<double> next(const Vec3<double>& sigma) noexcept {
-    Vec3<double> n;
-    for (int i = 0; i < 3; ++i) n[i] = sigma[i] * next();
-    return n;
+    double n[3];
+    fill(n, 3);
+    return {sigma[0] * n[0], sigma[1] * n[1], sigma[2] * n[2]};
   }
+  /// The next `count` numbers into out: the numbers `count` calls of next() give, in their order.
+  void fill(double* out, int count) noexcept;
 
  private:
   /// Uniform on [0, 1): the top 53 bits of one engine output.
   double uniform() noexcept { return double(engine_() >> 11) * 0x1p-53; }
+  /// One Box-Muller pair from two fresh uniforms: the cosine branch, then the sine branch.
+  void pair(double& first, double& second) noexcept;
 
   std::mt19937_64 engine_;
   double spare_ = 0;

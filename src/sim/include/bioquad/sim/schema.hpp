@@ -44,6 +44,16 @@ bool get_numeric(const Scenario& s, std::string_view path, std::size_t i, double
 /// plant's hover speed); setting a key of [limits] sets that limit. noise.seed is numeric too (a whole
 /// number; the value is truncated).
 bool set_numeric(Scenario& s, std::string_view path, std::size_t i, double value);
+/// One set_numeric() call's arguments.
+struct NumericSetting {
+  std::string_view path;
+  std::size_t element = 0;
+  double value = 0;
+};
+/// set_numeric() for each setting in order, with the same result as calling it for each, but indexing
+/// the scenario's keys once (and again only after a setting creates a section): a campaign sets dozens
+/// per flight. The number of settings made; it stops at the first that does not resolve.
+std::size_t set_numerics(Scenario& s, const std::vector<NumericSetting>& settings);
 /// Every numeric key path of s (whole vectors, not elements), in schema order, for --help-style listings.
 std::vector<KeyInfo> numeric_keys(const Scenario& s);
 
