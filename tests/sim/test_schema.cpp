@@ -213,6 +213,29 @@ TEST(Schema, AbsentOptionalSectionsResolveAndSetCreatesThem) {
   EXPECT_FALSE(validate(s));
 }
 
+TEST(Schema, SetNumericsIsSetNumericOneByOne) {
+  // GIVEN settings that create [noise] and [motor] after the plant's mass changed (a new [motor] starts
+  // its rotors at the hover speed of the plant as it is then), a limit, a vector element and a gust
+  // WHEN set at once and one by one THEN the scenarios are the same file.
+  Scenario a = *builtin_scenario("disturbed");
+  a.disturbance.force_W.gusts.push_back({});
+  Scenario b = a;
+  const std::vector<NumericSetting> settings = {
+      {"vehicle.mass_kg", 0, 0.25},           {"noise.position_m", 1, 0.002},  {"noise.rate_radps[2]", 0, 0.01},
+      {"motor.time_constant_s", 0, 0.03},     {"vehicle.inertia_kgm2", 2, 4e-4}, {"limits.tilt_max_rad", 0, 1.2},
+      {"disturbance.force_W.gusts[0].peak", 1, 0.5}, {"motor.time_constant_s", 0, 0.02}};
+  EXPECT_EQ(set_numerics(a, settings), settings.size());
+  for (const NumericSetting& k : settings) ASSERT_TRUE(set_numeric(b, k.path, k.element, k.value)) << k.path;
+  ASSERT_TRUE(a.motor);
+  EXPECT_EQ(a.motor->initial_speed_radps, Vec4<double>::Constant(a.vehicle.hover_rotor_speed()));
+  EXPECT_EQ(scenario_toml(a), scenario_toml(b));
+  EXPECT_EQ(a.disturbance.force_W.gusts[0].peak.y(), 0.5);
+  // an unknown key stops it there
+  EXPECT_EQ(set_numerics(a, {{"vehicle.mass_kg", 0, 0.3}, {"vehicle.mass", 0, 1}, {"duration_s", 0, 3}}), 1u);
+  EXPECT_EQ(a.vehicle.mass_kg, 0.3);
+  EXPECT_NE(a.duration_s, 3);
+}
+
 TEST(Schema, WaypointsAreRebuiltWhenSet) {
   std::string error;
   const auto loaded = parse_scenario("schema_version = 2\nduration_s = 4\n[reference]\nkind = \"waypoints\"\n"
