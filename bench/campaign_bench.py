@@ -9,7 +9,12 @@ Measures, with the bioquad_campaign executable given:
   the literal BSMC pairs at 5 kHz); the median of REPS runs;
 - peak resident memory (ru_maxrss of the process) for 100 and 10,000 flights of the same short flight:
   memory must not grow with the number of flights;
-- optionally (--perf) where the time goes: `perf record` of one plain run, the top symbols by self time.
+- optionally (--perf) where the time goes: `perf record` of one plain run, the top symbols by self time;
+- optionally (--callgrind) instructions per drone-step, which the machine's load does not change, of a
+  short plain campaign and of a robustness slice (one thread, under valgrind's callgrind), split into the
+  campaign runner (everything but the flights: files, sampling, each flight's scenario and validation,
+  rows), the sensor noise, the plant's integration, the rest of the flight (controller, reference,
+  metrics, limits) and, across all of them, the C library's math (libm).
 Writes a JSON file and a Markdown block, and splices the block into a document between
 <!-- campaign-bench:begin --> and <!-- campaign-bench:end --> if --doc is given.
 """
@@ -103,6 +108,59 @@ def perf_top(exe, spec, out, tmp, n=12):
     return {"top": top[:n]}
 
 
+CALLGRIND_PARTS = [  # (key, demangled function whose inclusive cost it is)
+    ("flight", "bioquad::sim::Simulator::run("),
+    ("noise", "bioquad::sim::Simulator::Impl::measure("),
+    ("integration", "bioquad::sim::Simulator::Impl::integrate_period("),
+]
+
+
+def callgrind(exe, spec, out, tmp, args):
+    """Instructions per drone-step of one single-threaded run, by part (CALLGRIND_PARTS), or None."""
+    if shutil.which("valgrind") is None or shutil.which("callgrind_annotate") is None:
+        return None
+    data = tmp / "callgrind.out"
+    if out.exists():
+        out.unlink()
+    rec = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={data}", str(exe), str(spec), "--out",
+                          str(out), "--quiet", "--threads", "1", *args], capture_output=True, text=True)
+    if rec.returncode != 0:
+        return {"error": rec.stderr.strip().splitlines()[-1] if rec.stderr.strip() else f"status {rec.returncode}"}
+    steps = sum(int(row["samples"]) for row in read_rows(out))
+
+    def costs(inclusive):
+        rep = subprocess.run(["callgrind_annotate", f"--inclusive={inclusive}", "--threshold=100", str(data)],
+                             capture_output=True, text=True).stdout
+        for line in rep.splitlines():
+            m = re.match(r"\s*([\d,]+)\s+\(\s*[\d.]+%\)\s+(.*)", line)
+            if m:
+                yield int(m.group(1).replace(",", "")), m.group(2)
+
+    total, parts, libm = 0, {}, 0
+    for ir, name in costs("yes"):
+        if "PROGRAM TOTALS" in name:
+            total = ir
+        for key, function in CALLGRIND_PARTS:
+            if function in name and key not in parts:
+                parts[key] = ir
+    for ir, name in costs("no"):
+        if "libm.so" in name:
+            libm += ir
+    flight = parts.get("flight", 0)
+    per = {"total": total, "runner": total - flight, "noise": parts.get("noise", 0),
+           "integration": parts.get("integration", 0), "libm": libm}
+    per["rest_of_flight"] = flight - per["noise"] - per["integration"]
+    return {"drone_steps": steps, "per_drone_step": {k: v / steps for k, v in per.items()}}
+
+
+def read_rows(path):
+    with open(path) as f:
+        lines = [line for line in f if not line.startswith("#")]
+    header = lines[0].rstrip("\n").split(",")
+    col = header.index("samples")
+    return [{"samples": line.split(",")[col]} for line in lines[1:]]
+
+
 def markdown(r):
     a, b = r["plain"], r["robustness"]
     lines = [
@@ -137,6 +195,21 @@ def markdown(r):
                   "| self | object | symbol |", "|---|---|---|"]
         for t in r["perf"]["top"]:
             lines.append(f"| {t['percent']:.1f} % | `{t['dso']}` | `{t['symbol']}` |")
+    cg = r.get("callgrind")
+    if cg and all(isinstance(cg.get(k), dict) and "per_drone_step" in cg[k] for k in ("plain", "robustness")):
+        p, q = cg["plain"]["per_drone_step"], cg["robustness"]["per_drone_step"]
+        lines += ["", "Instructions per drone-step (valgrind's callgrind, one thread: the load does not change them), "
+                  f"plain: {cg['plain']['flights']} flights of {cg['plain']['duration_s']:g} s, robustness: "
+                  f"shard {cg['robustness']['shard']} ({cg['robustness']['drone_steps']:,} drone-steps):", "",
+                  "| part | plain | robustness slice |", "|---|---|---|"]
+        for key, text in (("total", "total"),
+                          ("runner", "campaign runner and process: start-up, files, sampling, each flight's scenario and "
+                           "validation, rows"),
+                          ("noise", "sensor noise (Box-Muller on MT19937-64, 12 numbers per sample)"),
+                          ("integration", "integration of the plant (rk4: 4 right-hand sides per sample)"),
+                          ("rest_of_flight", "rest of the flight: controller, reference, metrics, limits"),
+                          ("libm", "of all these, in the C library's math (libm)")):
+            lines.append(f"| {text} | {p[key]:,.0f} | {q[key]:,.0f} |")
     return "\n".join(lines)
 
 
@@ -149,6 +222,8 @@ def main():
     ap.add_argument("--duration", type=float, default=10, help="their duration [s]")
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--perf", action="store_true")
+    ap.add_argument("--callgrind", action="store_true", help="instructions per drone-step (about 2 min)")
+    ap.add_argument("--callgrind-shard", default="1/1000", help="the robustness slice under callgrind")
     ap.add_argument("--json", required=True)
     ap.add_argument("--doc")
     ap.add_argument("--commit", default="unknown")
@@ -174,6 +249,15 @@ def main():
             r["memory"].append({"flights": flights, "rows": rows, "wall_s": wall, "peak_rss_kib": rss})
         if a.perf:
             r["perf"] = perf_top(exe, plain, tmp / "perf.csv", tmp)
+        if a.callgrind:
+            short = tmp / "callgrind_plain.toml"
+            short.write_text(PLAIN.format(flights=4, duration=a.duration))
+            cp = callgrind(exe, short, tmp / "cg_plain.csv", tmp, [])
+            cr = callgrind(exe, Path(a.robustness).resolve(), tmp / "cg_rob.csv", tmp, ["--shard", a.callgrind_shard])
+            if cp and cr:
+                cp.update({"flights": 4, "duration_s": a.duration})
+                cr["shard"] = a.callgrind_shard
+                r["callgrind"] = {"plain": cp, "robustness": cr}
         r["load_after"] = " ".join(f"{x:.2f}" for x in os.getloadavg())
     finally:
         shutil.rmtree(tmp, ignore_errors=True)

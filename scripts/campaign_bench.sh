@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Campaign throughput (drone-steps per second with --threads 2) and peak memory for 100 and 10,000 flights,
 # written into docs/campaign.md ("Throughput and memory", between the campaign-bench markers) and
-# docs/campaign_bench.json; with where the time goes (perf), when perf is installed. About 2 minutes on
+# docs/campaign_bench.json; with where the time goes (perf, when installed) and the instructions per
+# drone-step by part (callgrind, when valgrind is installed). About 4 minutes on
 # the 2-core machine. bench/campaign_bench.py documents what is measured.
 #
 #   scripts/campaign_bench.sh            the figures of the docs
@@ -21,5 +22,5 @@ if [ "${QUICK:-0}" = 1 ]; then
     --json "$BUILD_DIR/campaign_bench.json" --commit "$(git rev-parse --short HEAD)"
 fi
 exec "$python" bench/campaign_bench.py --campaign "$BUILD_DIR/apps/bioquad_campaign" \
-  --robustness examples/campaigns/robustness.toml --shard 1/500 --flights 200 --duration 10 --reps 3 --perf \
+  --robustness examples/campaigns/robustness.toml --shard 1/500 --flights 200 --duration 10 --reps 3 --perf --callgrind \
   --json docs/campaign_bench.json --doc docs/campaign.md --commit "$(git rev-parse --short HEAD)"
