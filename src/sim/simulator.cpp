@@ -121,7 +121,10 @@ struct Simulator::Impl {
   bool integrate_segment(double t0, double t1, RunResult& r) {
     if (!integrator->advance(t0, t1, r.stats, why)) return fail(r, Fault::integrator, why.t_s, why.what);
     const double* y = integrator->state();
-    if (!all_finite(Eigen::Map<const PlantModel::Packed>(y)) || !all_finite(rotor_speeds()))
+    // all_finite as one vectorised sum: x - x is 0 for a finite x and NaN otherwise, so the sum of the 12
+    // differences is 0 exactly when every state is finite, in whatever order it is summed.
+    const Eigen::Map<const PlantModel::Packed> x(y);
+    if (!((x.array() - x.array()).sum() == 0) || !all_finite(rotor_speeds()))
       return fail(r, Fault::non_finite_state, t1, "the state is not finite");
     if (attitude_singular(scenario.limits, y[7]))  // theta: PlantState::Packed order
       return fail(r, Fault::euler_singularity, t1, "the pitch angle reached the Euler-angle singularity");

@@ -209,6 +209,10 @@ FAULTS = [
     # GIVEN a start at the edge of double precision THEN the position overflows.
     ("schema_version = 2\nduration_s = 1\n[initial_state]\np_W = [1.79e308, 0, 0]\nv_W = [1e308, 0, 0]\n"
      "[reference]\nkind = \"hover\"\np_W = [0, 0, 0]\n", 3, "non_finite_state", ["the state is not finite"]),
+    # The same with rk4: its stages take no finiteness test, the check after the segment reports it.
+    ("schema_version = 2\nduration_s = 1\n[integrator]\nmethod = \"rk4\"\n[initial_state]\np_W = [1.79e308, 0, 0]\n"
+     "v_W = [1e308, 0, 0]\n[reference]\nkind = \"hover\"\np_W = [0, 0, 0]\n", 3, "non_finite_state",
+     ["at t = 0.0001 s: the state is not finite"]),
 ]
 
 
