@@ -10,6 +10,7 @@ function(bioquad_add_test name)
 endfunction()
 
 bioquad_add_test(test_shunting test_shunting.cpp)
+bioquad_add_test(test_elementary test_elementary.cpp)
 bioquad_add_test(test_plant test_plant.cpp)
 bioquad_add_test(test_mixer test_mixer.cpp)
 bioquad_add_test(test_controllers test_controllers.cpp)

@@ -41,9 +41,9 @@ TYPED_TEST(ShuntingTest, StepMatchesClosedFormResponse) {
 
 TYPED_TEST(ShuntingTest, RelaxationFactorMatchesExpm1ToRounding) {
   using S = TypeParam;
-  // GIVEN x = lambda dt on both sides of float's series range (|x| <= 1/64), negative x (a negative decay)
-  // and x = 0 THEN (1 - exp(-x)) / lambda agrees with long double expm1 to a few units of rounding of S,
-  // and in double it is -expm1(-x) / lambda itself, bit for bit (the reference arithmetic).
+  // GIVEN x = lambda dt on both sides of each tier of the series (|x| <= 2^-10, 1/64, 1/4: elementary.hpp's
+  // phi1), negative x (a negative decay) and x = 0 THEN (1 - exp(-x)) / lambda agrees with long double
+  // expm1 to a few units of rounding of S, and beyond the series it is -expm1(-x) / lambda, bit for bit.
   const S eps = std::numeric_limits<S>::epsilon();
   const S dt = S(1e-3);
   std::mt19937 rng(7);
@@ -53,16 +53,14 @@ TYPED_TEST(ShuntingTest, RelaxationFactorMatchesExpm1ToRounding) {
     const long double xl = x, exact = x == S(0) ? static_cast<long double>(dt) : -std::expm1(-xl) / (xl / dt);
     const S got = bioquad::relaxation_factor(x, lambda, dt);
     EXPECT_LE(std::abs(static_cast<long double>(got) - exact), 4 * eps * std::abs(exact)) << "x=" << x;
-    if constexpr (std::is_same_v<S, double>) {
-      if (std::abs(x) > bioquad::Constants<S>::epsilon()) {
-        EXPECT_EQ(got, -std::expm1(-x) / lambda) << "x=" << x;
-      }
+    if (std::abs(x) > S(0.25)) {
+      EXPECT_EQ(got, -std::expm1(-x) / lambda) << "x=" << x;
     }
   };
   for (int k = 0; k < 2000; ++k)
     for (S sign : {S(1), S(-1)}) check(sign * S(std::pow(10.0, log_x(rng))));
   for (S x : {S(1) / S(1024), std::nextafter(S(1) / S(1024), S(1)), S(1) / S(64), std::nextafter(S(1) / S(64), S(1)),
-              -S(1) / S(64), S(0)})
+              -S(1) / S(64), S(0.25), std::nextafter(S(0.25), S(1)), S(-0.25), S(0)})
     check(x);
 }
 

@@ -111,6 +111,19 @@ void libm_costs(std::uint32_t milli_ipt) {
   time_libm("sqrtf", [](float, float y) { return std::sqrt(y); }, milli_ipt);
   time_libm("expm1f", [](float x, float) { return std::expm1(-x * 1e-3f); }, milli_ipt);
   time_libm("fmodf", [](float x, float) { return std::fmod(x + 3.14159265f, 6.28318531f); }, milli_ipt);
+  // bioquad's own (include/bioquad/elementary.hpp), which the cascade calls instead: sin and cos together on
+  // the kernel's interval and past pi/4 (the reduction; both results used, plus one addition), atan2 at a
+  // small tilt, the shunting factor's phi1
+  time_libm("elementary::sincos", [](float x, float) {
+    const bioquad::SinCos<float> r = bioquad::elementary::sincos(x);
+    return r.sin + r.cos;
+  }, milli_ipt);
+  time_libm("elementary::sincos_reduced", [](float x, float y) {
+    const bioquad::SinCos<float> r = bioquad::elementary::sincos(x + y);
+    return r.sin + r.cos;
+  }, milli_ipt);
+  time_libm("elementary::atan2", [](float x, float y) { return bioquad::elementary::atan2(x, y); }, milli_ipt);
+  time_libm("elementary::phi1", [](float x, float) { return bioquad::elementary::phi1(-x * 0.1f); }, milli_ipt);
 }
 
 bool parse_args(char* cmdline, const char*& in_path, const char*& out_path) {

@@ -144,7 +144,7 @@ StepResult geometric_attitude_step(const GeometricAttitudeParams<Scalar>& prm, c
         next.w_c = w_c;
         next.dw_c = Vec3<Scalar>::Zero();
       } else {
-        const Scalar e = std::exp(-wf * T);
+        const Scalar e = elementary::chosen::exp_neg(wf * T);
         const Vec3<Scalar> d = st.w_c - w_c;
         next.w_c = w_c + e * ((Scalar(1) + wf * T) * d + T * st.dw_c);
         next.dw_c = e * (-wf * wf * T * d + (Scalar(1) - wf * T) * st.dw_c);

@@ -81,13 +81,12 @@ template <typename Scalar>
 AttitudeTarget<Scalar> acceleration_to_attitude(const PositionParams<Scalar>& prm, const PositionDerived<Scalar>& derived,
                                                 const VehicleParams<Scalar>& model, const Vec3<Scalar>& a_c_W,
                                                 Scalar psi_c) noexcept {
-  using std::cos;
-  using std::sin;
   const Scalar g = model.gravity_mps2;
   Vec3<Scalar> f = a_c_W + Vec3<Scalar>(0, 0, g);  // specific thrust the rotors must supply [m/s^2]
   AttitudeTarget<Scalar> t;
   if (f.z() < prm.min_vertical_accel_mps2) f.z() = prm.min_vertical_accel_mps2;
-  const Scalar cp = cos(psi_c), sp = sin(psi_c);
+  const SinCos<Scalar> psi = elementary::chosen::sincos(psi_c);
+  const Scalar cp = psi.cos, sp = psi.sin;
   Scalar bx = cp * f.x() + sp * f.y();   // horizontal command in the yaw frame
   Scalar by = -sp * f.x() + cp * f.y();
   t.euler_c.z() = psi_c;
@@ -98,18 +97,18 @@ AttitudeTarget<Scalar> acceleration_to_attitude(const PositionParams<Scalar>& pr
       by *= horiz_max / horiz;
       t.tilt_limited = true;
     }
-    const Scalar theta = std::atan2(bx, f.z());
+    const Scalar theta = elementary::chosen::atan2(bx, f.z());
     t.euler_c.y() = theta;
-    // float (the firmware): cos(atan2(bx, f_z)) = f_z / |(bx, f_z)|, the same value as cos(theta) up to
-    // rounding without a cosf; double keeps cos(theta) (docs/results.md is pinned to its bits)
+    // cos(atan2(bx, f_z)) = f_z / |(bx, f_z)|: the same value as cos(theta) up to rounding, without a cos;
+    // double with the C library's functions keeps cos(theta) (elementary::use_own, paper-notes C19)
     Scalar cos_theta;
-    if constexpr (sizeof(Scalar) <= 4) {
+    if constexpr (sizeof(Scalar) <= 4 || elementary::use_own<Scalar>) {
       const Scalar r_xz = std::sqrt(bx * bx + f.z() * f.z());
       cos_theta = r_xz > Scalar(0) ? f.z() / r_xz : Scalar(1);
     } else {
-      cos_theta = cos(theta);
+      cos_theta = std::cos(theta);
     }
-    t.euler_c.x() = std::atan2(-by * cos_theta, f.z());
+    t.euler_c.x() = elementary::chosen::atan2(-by * cos_theta, f.z());
     t.thrust_N = model.mass_kg * std::sqrt(bx * bx + by * by + f.z() * f.z());
   } else {
     // [P] Eq. (11): u_v1 = theta_c = a_x / g, u_v2 = phi_c = -a_y / g, T_K = k_t u_v3 = m (a_z + g)

@@ -75,7 +75,8 @@ StepResult px4_position_step(const Px4PositionParams<Scalar>& prm, const Vehicle
   o.e_v_W = o.v_c_W - v_W;
   // derivative on the measurement, low-passed (exact first-order step with the input held)
   const Vec3<Scalar> dv = st.primed ? ((v_W - st.v_prev_W) / dt_s).eval() : Vec3<Scalar>::Zero();
-  const Scalar alpha = -std::expm1(-Scalar(2) * pi<Scalar>() * prm.velocity_derivative_cutoff_hz * dt_s);
+  const Scalar alpha =
+      elementary::chosen::one_minus_exp_neg(Scalar(2) * pi<Scalar>() * prm.velocity_derivative_cutoff_hz * dt_s);
   next.dv_filtered_W = st.dv_filtered_W + alpha * (dv - st.dv_filtered_W);
   next.v_prev_W = v_W;
   next.primed = true;
@@ -136,9 +137,9 @@ Px4AttitudeOutput<Scalar> px4_attitude_step(const Px4AttitudeParams<Scalar>& prm
   const Quat q_red = q_tilt * q;
   Quat q_yaw = q_red.conjugate() * q_c;  // about z_B of q_red
   if (q_yaw.w() < Scalar(0)) q_yaw.coeffs() = -q_yaw.coeffs();
-  const Scalar alpha = Scalar(2) * std::atan2(q_yaw.z(), q_yaw.w());
-  const Scalar half = prm.yaw_weight * alpha / Scalar(2);
-  o.q_c = q_red * Quat(std::cos(half), Scalar(0), Scalar(0), std::sin(half));
+  const Scalar alpha = Scalar(2) * elementary::chosen::atan2(q_yaw.z(), q_yaw.w());
+  const SinCos<Scalar> half = elementary::chosen::sincos(prm.yaw_weight * alpha / Scalar(2));
+  o.q_c = q_red * Quat(half.cos, Scalar(0), Scalar(0), half.sin);
   const Quat q_e = q.conjugate() * o.q_c;
   o.e_att = (q_e.w() < Scalar(0) ? Scalar(-2) : Scalar(2)) * q_e.vec();
   Vec3<Scalar> k = prm.k_att;
@@ -194,7 +195,7 @@ StepResult px4_rate_step(const Px4RateParams<Scalar>& prm, Px4RateState<Scalar>&
   Px4RateOutput<Scalar> o;
   o.e_w = w_c_B - w_B;
   const Vec3<Scalar> dw = st.primed ? ((w_B - st.w_prev_B) / dt_s).eval() : Vec3<Scalar>::Zero();
-  const Scalar alpha = -std::expm1(-Scalar(2) * pi<Scalar>() * prm.derivative_cutoff_hz * dt_s);
+  const Scalar alpha = elementary::chosen::one_minus_exp_neg(Scalar(2) * pi<Scalar>() * prm.derivative_cutoff_hz * dt_s);
   next.dw_filtered_B = st.dw_filtered_B + alpha * (dw - st.dw_filtered_B);
   next.w_prev_B = w_B;
   next.primed = true;

@@ -2,6 +2,7 @@
 /// @file reference.hpp
 /// Reference trajectories: position with analytic first and second derivatives, and yaw.
 
+#include <bioquad/elementary.hpp>
 #include <bioquad/types.hpp>
 
 namespace bioquad {
@@ -40,15 +41,24 @@ template <typename Scalar> class Helix final : public Reference<Scalar> {
   Scalar climb_rate_mps = Scalar(0.2);
   Scalar psi_rad = Scalar(0);
 
+  /// With bioquad's own elementary functions (elementary::use_own, paper-notes C19): sin(a + pi/2) = cos(a)
+  /// and cos(a + pi/2) = -sin(a), one sincos of a for all six; otherwise the C library's of a and a + pi/2.
   ReferenceSample<Scalar> sample(Scalar t_s) const noexcept override {
-    using std::cos;
-    using std::sin;
     const Scalar w = angular_rate_radps, r = radius_m, a = w * t_s;
-    const Scalar half_pi = pi<Scalar>() / Scalar(2);
     ReferenceSample<Scalar> s;
-    s.p_W = {r * sin(a), r * sin(a + half_pi), z0_m + climb_rate_mps * t_s};
-    s.v_W = {r * w * cos(a), r * w * cos(a + half_pi), climb_rate_mps};
-    s.a_W = {-r * w * w * sin(a), -r * w * w * sin(a + half_pi), Scalar(0)};
+    if constexpr (elementary::use_own<Scalar>) {
+      const SinCos<Scalar> sc = elementary::sincos(a);
+      s.p_W = {r * sc.sin, r * sc.cos, z0_m + climb_rate_mps * t_s};
+      s.v_W = {r * w * sc.cos, -(r * w * sc.sin), climb_rate_mps};
+      s.a_W = {-r * w * w * sc.sin, -r * w * w * sc.cos, Scalar(0)};
+    } else {
+      using std::cos;
+      using std::sin;
+      const Scalar half_pi = pi<Scalar>() / Scalar(2);
+      s.p_W = {r * sin(a), r * sin(a + half_pi), z0_m + climb_rate_mps * t_s};
+      s.v_W = {r * w * cos(a), r * w * cos(a + half_pi), climb_rate_mps};
+      s.a_W = {-r * w * w * sin(a), -r * w * w * sin(a + half_pi), Scalar(0)};
+    }
     s.psi = psi_rad;
     return s;
   }

@@ -2,6 +2,7 @@
 /// @file shunting.hpp
 /// The shunting model of neural dynamics, [P] Eq. (7)-(8), as a bounded filter on three channels.
 
+#include <bioquad/elementary.hpp>
 #include <bioquad/types.hpp>
 
 namespace bioquad {
@@ -30,17 +31,14 @@ Vec3<Scalar> shunting_derivative(const ShuntingParams<Scalar>& prm, const NoDedu
 }
 
 /// (1 - exp(-x)) / lambda with x = lambda dt_s, the factor of the held-input step below (dt_s as lambda -> 0).
-/// double: -expm1(-x) / lambda, the reference arithmetic (docs/results.md is pinned to its bits). float (the
-/// firmware): for |x| <= 1/64, the common case at control rates, dt_s times the Taylor series of
-/// (1 - exp(-x)) / x, sum_k (-x)^k / (k+1)!, cut where the first term left off is below half an ulp (3
-/// terms for |x| <= 2^-10, 4 up to 1/64): the same value up to rounding, without expm1f (46 instructions
-/// on a Cortex-M4, nine calls a step).
+/// With bioquad's own elementary functions (elementary::use_own: float, the firmware; double on request,
+/// paper-notes C19), for |x| <= 1/4, the common case at control rates, dt_s phi1(-x) by phi1's series
+/// (elementary.hpp: 3 to 12 terms, cut below half an ulp; the same value as -expm1(-x) / lambda up to
+/// rounding, without expm1: nine calls a step, 39 instructions each on the host, 46 in float on a
+/// Cortex-M4). Beyond, and in double by default, -expm1(-x) / lambda (docs/results.md's arithmetic).
 template <typename Scalar> Scalar relaxation_factor(Scalar x, Scalar lambda, Scalar dt_s) noexcept {
-  if constexpr (sizeof(Scalar) <= 4) {
-    const Scalar ax = std::abs(x);
-    constexpr Scalar c1 = Scalar(1) / Scalar(2), c2 = Scalar(1) / Scalar(6), c3 = Scalar(1) / Scalar(24);
-    if (ax <= Scalar(1) / Scalar(1024)) return dt_s * (Scalar(1) - x * (c1 - x * c2));            // next term <= 4e-11
-    if (ax <= Scalar(1) / Scalar(64)) return dt_s * (Scalar(1) - x * (c1 - x * (c2 - x * c3)));  // <= 5e-10
+  if constexpr (elementary::use_own<Scalar>) {
+    if (std::abs(x) <= elementary::detail::phi1_series_limit<Scalar>()) return dt_s * elementary::detail::phi1_series(-x);
   }
   return std::abs(x) > Constants<Scalar>::epsilon() ? -std::expm1(-x) / lambda : dt_s;
 }

@@ -4,6 +4,7 @@
 /// the hat and vee maps.
 /// Frames: see types.hpp (W z up, B z along the thrust).
 
+#include <bioquad/elementary.hpp>
 #include <bioquad/types.hpp>
 
 namespace bioquad {
@@ -26,7 +27,7 @@ template <typename Scalar> Vec3<Scalar> vee(const Mat3<Scalar>& m) noexcept {
 /// theta in [-pi/2, pi/2]: the inverse of rotation_W_B() away from the singularity.
 template <typename Scalar> Vec3<Scalar> euler_from_rotation(const Mat3<Scalar>& R) noexcept {
   const Scalar s = R(2, 0) > Scalar(1) ? Scalar(1) : (R(2, 0) < Scalar(-1) ? Scalar(-1) : R(2, 0));
-  return {std::atan2(R(2, 1), R(2, 2)), -std::asin(s), std::atan2(R(1, 0), R(0, 0))};
+  return {elementary::chosen::atan2(R(2, 1), R(2, 2)), -std::asin(s), elementary::chosen::atan2(R(1, 0), R(0, 0))};
 }
 
 }  // namespace bioquad

@@ -4,6 +4,7 @@
 /// take a rotation (geometric_control.hpp, px4_control.hpp). [P]'s own map to Euler angles is
 /// acceleration_to_attitude() in position_control.hpp. Frames: see types.hpp (W z up, thrust along +z_B).
 
+#include <bioquad/elementary.hpp>
 #include <bioquad/types.hpp>
 
 namespace bioquad {
@@ -30,7 +31,14 @@ ThrustVector<Scalar> limit_thrust_vector(const ThrustVectorLimits<Scalar>& lim, 
   t.f_W = a_c_W + Vec3<Scalar>(Scalar(0), Scalar(0), gravity_mps2);
   if (t.f_W.z() < lim.min_vertical_accel_mps2) t.f_W.z() = lim.min_vertical_accel_mps2;
   const Scalar horiz = std::sqrt(t.f_W.x() * t.f_W.x() + t.f_W.y() * t.f_W.y());
-  const Scalar horiz_max = t.f_W.z() * std::tan(lim.max_tilt_rad);
+  Scalar tan_max_tilt;
+  if constexpr (elementary::use_own<Scalar>) {
+    const SinCos<Scalar> tilt = elementary::sincos(lim.max_tilt_rad);
+    tan_max_tilt = tilt.sin / tilt.cos;
+  } else {
+    tan_max_tilt = std::tan(lim.max_tilt_rad);
+  }
+  const Scalar horiz_max = t.f_W.z() * tan_max_tilt;
   if (horiz > horiz_max) {
     t.f_W.x() *= horiz_max / horiz;
     t.f_W.y() *= horiz_max / horiz;
@@ -47,7 +55,8 @@ ThrustVector<Scalar> limit_thrust_vector(const ThrustVectorLimits<Scalar>& lim, 
 template <typename Scalar>
 Mat3<Scalar> attitude_from_thrust_vector(const Vec3<Scalar>& f_W, NoDeduce<Scalar> psi) noexcept {
   const Vec3<Scalar> b3 = f_W.normalized();
-  const Vec3<Scalar> b1d(std::cos(psi), std::sin(psi), Scalar(0));
+  const SinCos<Scalar> heading = elementary::chosen::sincos(psi);
+  const Vec3<Scalar> b1d(heading.cos, heading.sin, Scalar(0));
   const Vec3<Scalar> b2 = b3.cross(b1d).normalized();
   Mat3<Scalar> R;
   R.col(0) = b2.cross(b3);  // = -b3 x (b3 x b1d) / |b3 x b1d|
