@@ -55,7 +55,7 @@ def main():
     args = ap.parse_args()
 
     flights = {"10kHz_bb-bsmc": {}, "1kHz_bb-fbsmc": {"controller": "bb-fbsmc", "rate": 1000}}
-    out = {"bioquad_file": bioquad.__file__, "python": sys.version.split()[0], "reps": args.reps, "simulate": {}}
+    out = {"bioquad_file": os.path.relpath(bioquad.__file__, os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "python": sys.version.split()[0], "reps": args.reps, "simulate": {}}
     for name, kw in flights.items():
         flags = []
         for key, flag in (("controller", "--controller"), ("rate", "--rate")):

@@ -28,7 +28,8 @@ def run_process(rss_tool, argv):
     """Wall time and peak RSS through bioquad_bench_rss (see bench/rss.cpp for why not from Python)."""
     p = subprocess.run([rss_tool] + argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     wall, rss, code = p.stdout.split()
-    return {"argv": argv[1:], "exit": int(code), "wall_s": float(wall), "max_rss_kib": int(rss),
+    tmp = tempfile.gettempdir()
+    return {"argv": [a.replace(tmp, "$TMP") for a in argv[1:]], "exit": int(code), "wall_s": float(wall), "max_rss_kib": int(rss),
             "stderr": p.stderr.strip()[-300:]}
 
 
@@ -443,7 +444,7 @@ def markdown(R):
       "2 runs (1 run for the long one).\n")
     w("| run | wall [s] | max RSS [MiB] | CSV [MB] | exit |\n|---|---|---|---|---|")
     for k, v in R["processes"]["runs"].items():
-        w(f"| {k} (`{' '.join(v['argv'][2:]).replace(tempfile.gettempdir(), '$TMP')}`) | {v['wall_s']:.3f} | "
+        w(f"| {k} (`{' '.join(v['argv'][2:])}`) | {v['wall_s']:.3f} | "
           f"{v['max_rss_kib'] / 1024:.2f} | {v.get('csv_bytes', 0) / 1e6:.1f} | {v['exit']} |")
     w("\nMemory does not grow with the run: the CSV streams through a 64 KiB buffer, the metrics are running sums, "
       "and every SUNDIALS object is created once.")
@@ -554,17 +555,41 @@ def why_not(R):
                  f"calls a few hundred 12-element vector operations per sample; the rest of CVODE cannot be replaced. What "
                  f"would reach the target: an optimised SUNDIALS build (a project dependency decision), or a one-step "
                  f"integrator for the held intervals (ARKODE ERK restarts for free).")
-    c = p.get("cascade_double_bb-bsmc")
-    if c:
-        g = c["groups"]
+    c, cf = p.get("cascade_double_bb-bsmc"), p.get("cascade_float_bb-bsmc")
+    if c and cf:
+        g, gf = c["groups"], cf["groups"]
+        ns = R.get("cascade_step_ns", {}).get("bb-bsmc", {})
         s.append(f"- **The cascade step (150 ns double, 100 ns float).** bb-bsmc executes {c['per_unit']:,.0f} "
-                 f"instructions per step (x86-64, double); at the measured speed that is well above 150 ns. "
-                 f"libm alone takes {g.get('libm', 0) / c['per']:,.0f} of them (nine `expm1` in three shunting filters, "
-                 f"two `atan2`, `sin`/`cos`, `sqrt`), the three shunting filters "
-                 f"{g.get('controller: shunting filters', 0) / c['per']:,.0f} more. The targets would need the step to lose "
-                 f"more than half its instructions while keeping the results bit-identical, which the control laws as "
-                 f"written do not leave room for. float is barely faster on x86-64: the same instruction count, "
-                 f"libm's float functions cost about as much as the double ones.")
+                 f"instructions per step in double and {cf['per_unit']:,.0f} in float (x86-64)"
+                 + (f", {ns['double']:.0f} ns and {ns['float']:.0f} ns here" if 'double' in ns and 'float' in ns else "")
+                 + f". libm takes {g.get('libm', 0) / c['per']:,.0f} of the double step and "
+                 f"{gf.get('libm', 0) / cf['per']:,.0f} of the float step: float runs on bioquad's own sincos, atan2 "
+                 f"and phi1 (`include/bioquad/elementary.hpp`, paper-notes C19); double keeps the C library by default "
+                 f"because docs/results.md's rounding-sensitive figures (torque reversals of laws whose torque is "
+                 f"constant up to rounding, flights that diverge under noise, a sign-switching law's one different "
+                 f"decision) move with any change of double rounding; `-DBIOQUAD_ELEMENTARY_DOUBLE=1` switches double "
+                 f"over too. The rest is the laws' own arithmetic: the three shunting filters "
+                 f"{g.get('controller: shunting filters', 0) / c['per']:,.0f} instructions, the angle and rate laws "
+                 f"{g.get('controller: angle + rate laws', 0) / c['per']:,.0f}, the position law "
+                 f"{g.get('controller: position law', 0) / c['per']:,.0f}, the mixer "
+                 f"{g.get('controller: mixer', 0) / c['per']:,.0f} (this recorded flight saturates the rotors, so the "
+                 f"mixer's saturation policy runs at every step). The targets need about half of the step's "
+                 f"instructions gone.")
+    rk = p.get("sim_1khz_rk4")
+    run = R.get("processes", {}).get("runs", {}).get("1khz_100s_rk4_no_csv")
+    if rk and run:
+        g = rk["groups"]
+        per = rk["per"]
+        ns_per_sample = run["wall_s"] / 100000 * 1e9
+        s.append(f"- **The rk4 flight (0.03 s).** 0.03 s for 100,000 samples is 300 ns per sample; one costs "
+                 f"{rk['per_unit']:,.0f} instructions, {ns_per_sample:.0f} ns here (start-up included). libm "
+                 f"{g.get('libm', 0) / per:,.0f} of them (double, see the cascade step: the plant's sincos and tan in "
+                 f"four Runge-Kutta stages, the controller's sincos, atan2 and expm1), the controller's laws "
+                 f"{(g.get('controller: shunting filters', 0) + g.get('controller: angle + rate laws', 0) + g.get('controller: position law', 0) + g.get('controller: mixer', 0)) / per:,.0f}, "
+                 f"the plant derivative {g.get('plant derivative + RHS wrapper', 0) / per:,.0f} (four evaluations), the "
+                 f"simulator loop and metrics {g.get('simulator loop and metrics', 0) / per:,.0f}, the Runge-Kutta "
+                 f"stages {g.get('Runge-Kutta integrator (runge_kutta.cpp)', 0) / per:,.0f}. At this machine's rate "
+                 f"the target needs about {rk['per_unit'] * 300 / ns_per_sample:,.0f} instructions per sample.")
     fc = p.get("sim_1khz_csv")
     if fc and sim:
         s.append(f"- **The full-rate CSV (0.25 s).** Logging every sample adds {fc['per_unit'] - sim['per_unit']:,.0f} "
