@@ -326,6 +326,18 @@ template <typename Scalar> constexpr Scalar phi1_series(Scalar z) noexcept {
   }
 }
 
+/// The C library's (or, for other scalar types, argument-dependent lookup's) sin/cos and atan2: the one
+/// fallback of the functions below and of chosen:: when bioquad's own are not used.
+template <typename Scalar> SinCos<Scalar> libm_sincos(Scalar x) noexcept {
+  using std::cos;
+  using std::sin;
+  return {sin(x), cos(x)};
+}
+template <typename Scalar> Scalar libm_atan2(Scalar y, Scalar x) noexcept {
+  using std::atan2;
+  return atan2(y, x);
+}
+
 }  // namespace detail
 
 /// sin(x) and cos(x) together (FreeBSD msun for double, Cephes for float; see the file comment).
@@ -333,9 +345,7 @@ template <typename Scalar> SinCos<Scalar> sincos(Scalar x) noexcept {
   if constexpr (detail::is_ieee_float_or_double<Scalar>()) {
     return detail::sincos(x);
   } else {
-    using std::cos;
-    using std::sin;
-    return {sin(x), cos(x)};
+    return detail::libm_sincos(x);
   }
 }
 
@@ -344,8 +354,7 @@ template <typename Scalar> Scalar atan2(Scalar y, Scalar x) noexcept {
   if constexpr (detail::is_ieee_float_or_double<Scalar>()) {
     return detail::atan2(y, x);
   } else {
-    using std::atan2;
-    return atan2(y, x);
+    return detail::libm_atan2(y, x);
   }
 }
 
@@ -384,17 +393,14 @@ template <typename Scalar> SinCos<Scalar> sincos(Scalar x) noexcept {
   if constexpr (use_own<Scalar>) {
     return elementary::sincos(x);
   } else {
-    using std::cos;
-    using std::sin;
-    return {sin(x), cos(x)};
+    return detail::libm_sincos(x);
   }
 }
 template <typename Scalar> Scalar atan2(Scalar y, Scalar x) noexcept {
   if constexpr (use_own<Scalar>) {
     return elementary::atan2(y, x);
   } else {
-    using std::atan2;
-    return atan2(y, x);
+    return detail::libm_atan2(y, x);
   }
 }
 template <typename Scalar> Scalar one_minus_exp_neg(Scalar x) noexcept {
