@@ -341,9 +341,11 @@ FlightRow fly_flight(const Campaign& c, const FlightSample& f, std::size_t ci, S
 
 bool shard_range(long long flights, long long k, long long m, long long& first, long long& last) noexcept {
   if (m < 1 || k < 1 || k > m || flights < 0) return false;
-  // floor(flights (k - 1) / m) without overflow for any flights < 2^62 and m < 2^31
-  first = (flights / m) * (k - 1) + (flights % m) * (k - 1) / m;
-  last = (flights / m) * k + (flights % m) * k / m;
+  // floor(flights (k - 1) / m) and floor(flights k / m) in 128 bits: exact for every k <= m < 2^63
+  // (--shard takes any such M; the products of 64-bit terms overflowed for M above about 2^23).
+  __extension__ typedef unsigned __int128 wide;  // GCC and Clang
+  first = (long long)(wide(flights) * wide(k - 1) / wide(m));
+  last = (long long)(wide(flights) * wide(k) / wide(m));
   return true;
 }
 

@@ -156,6 +156,23 @@ TEST(Campaign, ShardsPartitionTheFlights) {
       }
       EXPECT_EQ(covered, flights);
     }
+  // More shards than flights, up to --shard's largest M (2^63 - 1): each shard holds floor(N k / M) -
+  // floor(N (k - 1) / M) flights, exactly (the 64-bit products overflowed and lost the last flights).
+  const long long max_m = 9223372036854775807LL;
+  for (long long flights : {12LL, 1LL << 40})
+    for (long long m : {1LL << 24, 1LL << 62, max_m}) {
+      long long first = -1, last = -1;
+      ASSERT_TRUE(shard_range(flights, m, m, first, last));
+      EXPECT_EQ(first, flights - (flights / m + (flights % m != 0))) << flights << " " << m;  // N - ceil(N / M)
+      EXPECT_EQ(last, flights);
+      ASSERT_TRUE(shard_range(flights, 1, m, first, last));
+      EXPECT_EQ(first, 0);
+      EXPECT_EQ(last, flights >= m ? flights / m : 0);
+    }
+  long long first = -1, last = -1;
+  ASSERT_TRUE(shard_range(12, 1LL << 61, 1LL << 62, first, last));  // 12 (2^61 - 1) / 2^62 = 6 - 2^-58
+  EXPECT_EQ(first, 5);
+  EXPECT_EQ(last, 6);
   long long a = 0, b = 0;
   EXPECT_FALSE(shard_range(10, 0, 3, a, b));
   EXPECT_FALSE(shard_range(10, 4, 3, a, b));
