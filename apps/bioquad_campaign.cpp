@@ -454,6 +454,7 @@ int run_main(int argc, char** argv) {
       return usage_error("--controller: '" + o.controller + "' is not a controller of the campaign");
     const FlightSample f = sample_flight(*c, o.rerun);
     if (scenario_out_opt->count() > 0) {
+      install_temp_cleanup();  // SIGINT and SIGTERM too: nothing here to finish, only a temporary to remove
       std::string why;
       const std::optional<Scenario> s = flight_scenario(*c, f, ci, why);
       if (!s) return usage_error("--rerun: flight " + std::to_string(o.rerun) + " is invalid: " + why);
@@ -492,18 +493,22 @@ int run_main(int argc, char** argv) {
     for (Trajectories t : {Trajectories::none, Trajectories::failed, Trajectories::all})
       if (o.trajectories == trajectories_name(t)) run.trajectories = t;
   run.trajectory_dir = o.trajectory_dir.empty() ? o.out + ".trajectories" : o.trajectory_dir;
+  // The trajectory directory is made before the rows file, so that one it cannot be made in is bad input
+  // with nothing written (and removed again if the rows file is refused).
+  bool made_dir = false;
   if (run.trajectories != Trajectories::none) {
     struct stat st {};
     if (::stat(run.trajectory_dir.c_str(), &st) == 0 ? !S_ISDIR(st.st_mode) : errno != ENOENT)
       return usage_error("--trajectory-dir: '" + run.trajectory_dir + "' is not a directory");
+    if (::mkdir(run.trajectory_dir.c_str(), 0755) == 0) made_dir = true;
+    else if (errno != EEXIST)
+      return usage_error("--trajectory-dir: cannot create '" + run.trajectory_dir + "': " + std::strerror(errno));
   }
   int status = exit_ok;
   const int fd = open_rows(o, *c, header, shard_text, done, status);
-  if (fd < 0) return status;
-  if (run.trajectories != Trajectories::none && ::mkdir(run.trajectory_dir.c_str(), 0755) != 0 && errno != EEXIST) {
-    const int err = errno;
-    ::close(fd);
-    return io_error("cannot create '" + run.trajectory_dir + "': " + std::strerror(err));
+  if (fd < 0) {
+    if (made_dir) ::rmdir(run.trajectory_dir.c_str());
+    return status;
   }
 
   run.threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
@@ -551,7 +556,10 @@ int run_main(int argc, char** argv) {
 }
 
 int run(int argc, char** argv) {
-  if (argc > 1 && std::strcmp(argv[1], "merge") == 0) return merge_main(argc - 1, argv + 1);
+  if (argc > 1 && std::strcmp(argv[1], "merge") == 0) {
+    install_temp_cleanup();  // SIGINT and SIGTERM too: a merge has no flights to finish, only its temporary
+    return merge_main(argc - 1, argv + 1);
+  }
   return run_main(argc, argv);
 }
 

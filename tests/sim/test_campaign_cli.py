@@ -110,12 +110,29 @@ class CampaignCli(unittest.TestCase):
             ([spec, "--out", out, "--shard", "1/2\nX"], ["--shard", "1/2\\nX"]),
             (["merge", "--out", existing, spec], ["not a bioquad_campaign rows file"]),
             ([spec, "--out", out, "--trajectories", "some"], ["--trajectories"]),
+            # a trajectory directory that cannot be made was exit 3 after the rows file had been created
+            ([spec, "--out", out, "--trajectories", "failed", "--trajectory-dir", self.dir / "missing" / "t"],
+             ["--trajectory-dir: cannot create", "No such file"]),
+            ([spec, "--out", out, "--shard", "9223372036854775808/9223372036854775808"], ["--shard"]),
         ]
         for args, words in cases:
             with self.subTest(args=args):
                 self.bad(args, words)
                 self.assertFalse(out.exists())
         self.assertEqual(existing.read_text(), "precious\n")
+        # a refused --out leaves no trajectory directory behind
+        self.bad([spec, "--out", existing, "--trajectories", "all", "--trajectory-dir", self.dir / "made"], ["exists"])
+        self.assertFalse((self.dir / "made").exists())
+        self.assertFalse(out.exists())
+
+    def test_more_shards_than_flights_lose_no_flight(self):
+        spec = self.spec(flights=3)
+        big = 2**63 - 1
+        for k, flight in ((big, 2), (-(-2 * big // 3), 1), (-(-2 * big // 3) - 1, None), (1, None)):  # ceil(2 M / 3)
+            out = self.dir / f"s{k}.csv"
+            self.campaign(spec, "--shard", f"{k}/{big}", "--out", out, "--quiet")
+            self.assertEqual(sorted({r.split(",")[0] for r in data_rows(out)[1:]}),
+                             [] if flight is None else [str(flight)], k)
 
     def test_the_committed_campaign_flies_every_controller(self):
         listed = run(SIM, "--list").stdout.split("controllers:")[1].split()
@@ -279,6 +296,36 @@ class CampaignCli(unittest.TestCase):
                 merged = self.dir / f"merged{status}.csv"
                 self.campaign("merge", "--out", merged, out)
                 self.assertEqual(merged.read_bytes(), reference)
+
+    def test_sigint_and_sigterm_during_merge_remove_its_temporary(self):
+        # merge and --rerun --scenario-out have no flights to finish: SIGINT and SIGTERM end them at once (the
+        # signal's status) after removing the temporary file, as any other signal does; they left it behind.
+        spec = self.spec(flights=1)
+        self.campaign(spec, "--out", self.dir / "one.csv", "--quiet")
+        meta, rows = [], []
+        for line in (self.dir / "one.csv").read_text().splitlines():
+            (meta if line.startswith("#") else rows).append(line)
+        n = 150000  # a rows file large enough that the merge is still writing when the signal comes
+        rest = rows[1].split(",", 2)[2]
+        with open(self.dir / "big.csv", "w") as f:
+            f.write("\n".join(f"# flights={n}" if m.startswith("# flights=") else
+                              "# controllers=bb-fbsmc" if m.startswith("# controllers=") else m for m in meta))
+            f.write("\n" + rows[0] + "\n" + "".join(f"{i},bb-fbsmc,{rest}\n" for i in range(n)))
+        for sig in (signal.SIGTERM, signal.SIGINT):
+            with self.subTest(sig=sig):
+                out_dir = self.dir / f"merge{int(sig)}"
+                out_dir.mkdir()
+                p = subprocess.Popen([CAMPAIGN, "merge", "--out", out_dir / "m.csv", self.dir / "big.csv"],
+                                     stderr=subprocess.PIPE)
+                deadline = time.time() + 60
+                while time.time() < deadline and not os.listdir(out_dir) and p.poll() is None:
+                    time.sleep(0.001)
+                p.send_signal(sig)
+                p.communicate(timeout=60)
+                if p.returncode == 0:
+                    self.skipTest("the merge finished before the signal")
+                self.assertEqual(p.returncode, -sig)
+                self.assertEqual(os.listdir(out_dir), [])
 
     def test_a_failed_write_of_standard_output_is_exit_3(self):
         spec = self.spec()
