@@ -177,6 +177,8 @@ Distribution read_distribution(Reader& r, const std::string& key) {
       d.min = need("min");
       d.max = need("max");
       if (!(d.min <= d.max)) r.fail("max", *r.take("max"), "must be >= min (" + g(d.max) + " < " + g(d.min) + ")");
+      if (d.kind == DistributionKind::uniform && !std::isfinite(d.max - d.min))  // min + (max - min) u
+        r.fail("max", *r.take("max"), "max - min must be a finite number (" + g(d.max) + " - " + g(d.min) + ")");
       if (d.kind == DistributionKind::log_uniform && !(d.min > 0))
         r.fail("min", *r.take("min"), "must be > 0 for a log-uniform distribution (got " + g(d.min) + ")");
       break;
@@ -331,14 +333,31 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
     Scenario check = s;
     check.kind = k.kind;
     check.control_rate_hz = k.control_rate_hz;
-    if (std::optional<ScenarioError> problem = validate(check))
+    if (std::optional<ScenarioError> problem = validate(check)) {
+      // A setting of the campaign file is reported at its own value; the rest at the controllers.
+      for (const auto& [setting, scenario_key] : {std::pair<const char*, const char*>{"duration_s", "duration_s"},
+                                                  {"control_rate_hz", "control_rate_hz"},
+                                                  {"log_rate_hz", "log_rate_hz"},
+                                                  {"rtol", "integrator.rtol"},
+                                                  {"atol", "integrator.atol"}})
+        if (problem->key == scenario_key && root.table().get(setting) != nullptr &&
+            !(problem->key == "control_rate_hz" && k.control_rate_hz != s.control_rate_hz))
+          root.fail(setting, *root.table().get(setting), "with " + k.name + ": " + problem->what());
       root.fail(problem->key == "control_rate_hz" || problem->key == "log_rate_hz" || problem->key == "duration_s"
                     ? "controllers"
                     : "scenario",
                 *root.take("controllers"), "with " + k.name + ": " + problem->what());
+    }
   }
 
   if (const toml::node* v = root.take("vary")) {
+    // The vector (or scalar) each [[vary]] addresses and its elements [first, first + count): two tables
+    // may not set the same element ("a.b" whole and "a.b[2]", or "a.b[2]" and "a.b[02]").
+    struct Target {
+      std::string path;
+      std::size_t first, count;
+    };
+    std::vector<Target> targets;
     const toml::array* a = v->as_array();
     if (a == nullptr) root.fail("vary", *v, "must be an array of tables ([[vary]])");
     for (std::size_t i = 0; i < a->size(); ++i) {
@@ -351,8 +370,23 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
       ScenarioError why;
       const std::optional<KeyInfo> info = numeric_key(s, *key, &why);
       if (!info) r.fail("key", *r.take("key"), "\"" + *key + "\" is not a numeric scenario key (docs/scenarios.md)");
-      for (const Variation& other : c.vary)
-        if (other.key == *key) r.fail("key", *r.take("key"), "\"" + *key + "\" is distributed twice");
+      if (*key == "noise.seed")
+        r.fail("key", *r.take("key"),
+               "\"noise.seed\" cannot be distributed: each flight's noise seed is drawn from the campaign's seed "
+               "(docs/campaign.md, \"Randomness\")");
+      Target target{*key, 0, info->elements};
+      if (info->elements == 1 && key->back() == ']') {
+        const std::size_t open = key->rfind('[');
+        const std::optional<KeyInfo> vector = numeric_key(s, std::string_view(*key).substr(0, open));
+        if (vector && vector->elements > 1) target = {key->substr(0, open), std::stoul(key->substr(open + 1)), 1};
+      }
+      for (std::size_t j = 0; j < targets.size(); ++j)
+        if (targets[j].path == target.path && target.first < targets[j].first + targets[j].count &&
+            targets[j].first < target.first + target.count)
+          r.fail("key", *r.take("key"),
+                 "\"" + *key + "\" is distributed twice" +
+                     (c.vary[j].key == *key ? std::string() : " (vary[" + std::to_string(j) + "] sets \"" + c.vary[j].key + "\")"));
+      targets.push_back(target);
       Variation var;
       var.key = *key;
       var.elements = info->elements;
@@ -365,8 +399,23 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
       r.finish();
       for (std::size_t e = 0; e < var.elements; ++e) {
         double b = 0;
-        get_numeric(s, var.key, e, b);
+        if (!get_numeric(s, var.key, e, b) && var.distribution.apply != Apply::absolute)  // an unset limit
+          r.fail("apply", *r.take("apply"),
+                 "\"" + std::string(apply_name(var.distribution.apply)) + "\" needs the base scenario's value, and " +
+                     var.key + " is not set there (use \"absolute\")");
         var.base.push_back(b);
+      }
+      // A whole-number key (a seed, a count) takes only whole numbers: the simulator would truncate others.
+      if (info->whole) {
+        const Distribution& d = var.distribution;
+        bool whole = d.apply == Apply::absolute &&
+                     (d.kind == DistributionKind::fixed || d.kind == DistributionKind::choice);
+        for (double x : d.kind == DistributionKind::fixed ? std::vector<double>{d.value} : d.values)
+          whole = whole && x == std::floor(x);
+        if (!whole)
+          r.fail("distribution", *r.take("distribution"),
+                 var.key + " is a whole number: only \"fixed\" or \"choice\" of whole numbers (apply \"absolute\") "
+                           "can set it");
       }
       // A bounded support must stay inside the key's range for every element.
       const Distribution& d = var.distribution;
@@ -408,6 +457,8 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
       Reader r(*bound, "pass." + metric);
       PassCriterion crit{metric, r.number("max"), r.number("min")};
       if (!crit.max && !crit.min) throw Failure{"pass." + metric, node.source().begin, "needs max or min"};
+      if (crit.max && crit.min && *crit.min > *crit.max)
+        r.fail("min", *r.take("min"), "must be <= max (" + g(*crit.min) + " > " + g(*crit.max) + "): no flight could pass");
       r.finish();
       c.pass.push_back(crit);
     }

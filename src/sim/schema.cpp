@@ -189,6 +189,7 @@ KeyInfo info(const Entry& e, std::string_view path, bool element) {
   k.hi = e.key.bounds.hi;
   k.lo_open = e.key.bounds.lo_open;
   k.hi_open = e.key.bounds.hi_open;
+  k.whole = e.seed != nullptr || e.count != nullptr;
   k.elements = element ? 1 : e.elements;
   k.description = e.key.description;
   return k;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <mutex>
 #include <set>
 
@@ -288,6 +289,56 @@ TEST(CampaignFile, ErrorsNameFileLineColumnAndKey) {
   EXPECT_EQ(error_of(with("scenario = \"disturbed\"", "scenario = \"windy\"")).rfind("t.toml:3:12: scenario: unknown scenario \"windy\"", 0), 0u);
   EXPECT_EQ(error_of(with("control_rate_hz = 500", "control_rate_hz = 250")).rfind("t.toml:8:15: controllers: with bb-fbsmc: log_rate_hz: ", 0), 0u);
   EXPECT_EQ(error_of("schema_version = 1\nname = \"x\xc3\xa9\"\n"), "t.toml:2:10: a non-ASCII character: campaign files are ASCII (docs/campaign.md)");
+}
+
+// Each of these was accepted and flew something else than its row says (a column with a value not flown,
+// a draw of inf) or could never pass; each is now refused at its value, one line.
+TEST(CampaignFile, RefusesWhatWouldNotFlyAsWritten) {
+  const auto vary = [](const std::string& table) { return std::string(base_text) + "[[vary]]\n" + table; };
+  // an element of a vector distributed whole, or one element under two spellings: one column was not flown
+  EXPECT_EQ(error_of(vary("key = \"vehicle.inertia_kgm2[2]\"\ndistribution = \"fixed\"\nvalue = 1e-4\n")),
+            "t.toml:35:7: vary[4].key: \"vehicle.inertia_kgm2[2]\" is distributed twice (vary[1] sets "
+            "\"vehicle.inertia_kgm2\")");
+  EXPECT_EQ(error_of(vary("key = \"initial_state.p_W[02]\"\ndistribution = \"fixed\"\nvalue = -8\n")),
+            "t.toml:35:7: vary[4].key: \"initial_state.p_W[02]\" is distributed twice (vary[3] sets "
+            "\"initial_state.p_W[2]\")");
+  EXPECT_EQ(error_of(vary("key = \"vehicle.mass_kg\"\ndistribution = \"fixed\"\nvalue = 0.2\n")),
+            "t.toml:35:7: vary[4].key: \"vehicle.mass_kg\" is distributed twice");
+  // the flight's own noise seed replaced the sampled one
+  EXPECT_EQ(error_of(vary("key = \"noise.seed\"\ndistribution = \"choice\"\nvalues = [1, 2]\n")),
+            "t.toml:35:7: vary[4].key: \"noise.seed\" cannot be distributed: each flight's noise seed is drawn from "
+            "the campaign's seed (docs/campaign.md, \"Randomness\")");
+  // a whole-number key was set to the truncation of the sampled number
+  EXPECT_EQ(error_of(vary("key = \"integrator.substeps\"\ndistribution = \"uniform\"\nmin = 1\nmax = 4\n")),
+            "t.toml:36:16: vary[4].distribution: integrator.substeps is a whole number: only \"fixed\" or \"choice\" "
+            "of whole numbers (apply \"absolute\") can set it");
+  EXPECT_EQ(error_of(vary("key = \"integrator.substeps\"\ndistribution = \"choice\"\nvalues = [1, 2.5]\n")),
+            "t.toml:36:16: vary[4].distribution: integrator.substeps is a whole number: only \"fixed\" or \"choice\" "
+            "of whole numbers (apply \"absolute\") can set it");
+  EXPECT_TRUE(parse_campaign(vary("key = \"integrator.substeps\"\ndistribution = \"choice\"\nvalues = [1, 2]\n"),
+                             "t.toml", "", *std::make_unique<std::string>()));
+  // min + (max - min) u overflowed to inf
+  EXPECT_EQ(error_of(vary("key = \"initial_state.euler\"\ndistribution = \"uniform\"\nmin = -1e308\nmax = 1e308\n")),
+            "t.toml:38:7: vary[4].max: max - min must be a finite number (1e+308 - -1e+308)");
+  // a relative value of a limit the base scenario does not set was relative to 0
+  EXPECT_EQ(error_of(vary("key = \"limits.tilt_max_rad\"\ndistribution = \"uniform\"\nmin = 0\nmax = 0.1\n"
+                          "apply = \"relative\"\n")),
+            "t.toml:39:9: vary[4].apply: \"relative\" needs the base scenario's value, and limits.tilt_max_rad is not "
+            "set there (use \"absolute\")");
+  // no flight could pass
+  EXPECT_EQ(error_of(std::string(base_text) + "rms_position_error_m = { min = 2, max = 1 }\n"),
+            "t.toml:34:32: pass.rms_position_error_m.min: must be <= max (2 > 1): no flight could pass");
+}
+
+// A setting of the campaign file that the scenario refuses is reported at that setting.
+TEST(CampaignFile, OverridesAreReportedAtTheirValue) {
+  std::string t = base_text;
+  t.replace(t.find("duration_s = 0.5"), 16, "duration_s = 0.5\nrtol = -1");
+  EXPECT_EQ(error_of(t), "t.toml:7:8: rtol: with bb-fbsmc: integrator.rtol: -1 is out of range [1e-14, 0.1]");
+  t = base_text;
+  t.replace(t.find("duration_s = 0.5"), 16, "duration_s = -1");
+  EXPECT_EQ(error_of(t).rfind("t.toml:6:14: duration_s: with bb-fbsmc: duration_s: -1 is out of range", 0), 0u)
+      << error_of(t);
 }
 
 }  // namespace

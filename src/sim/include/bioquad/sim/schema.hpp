@@ -24,6 +24,7 @@ struct KeyInfo {
   std::size_t elements = 1;  ///< 1 for a scalar or an indexed element, 3 / 4 for a whole vector
   bool lo_open = false;      ///< lo itself is excluded (e.g. "> 0")
   bool hi_open = false;      ///< hi itself is excluded
+  bool whole = false;        ///< a whole number (a seed, integrator.substeps): set_numeric() truncates others
   std::string description;   ///< one line, as in docs/scenarios.md
   /// True when x is a valid value of one element by the range alone (validate() may add rules that
   /// relate keys, e.g. rotor_speed_max_radps > rotor_speed_min_radps).
