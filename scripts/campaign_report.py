@@ -10,8 +10,12 @@ error after the transient) as a box plot and as a CDF, and the metric against ea
 given with --param (scatter). Writes pass_rate.png, <metric>_box.png, <metric>_cdf.png and
 <metric>_vs_<param>.png into DIR (default: figures) and prints each path; --markdown writes the summary
 table (flights, pass rate, faults, invalid flights, median / 95th percentile / max of the metric) to
-FILE ('-': standard output). Shares the CSV metadata reader and the figure style of scripts/plot.py.
-Bad input prints a one-line error on stderr and exits with status 2.
+FILE ('-': standard output). The metric's axes are logarithmic when every value of it is positive, else
+linear (a metric that is zero or null everywhere). --metric is a summary metric column; --param a sampled
+one, a vector by its first element (vehicle.inertia_kgm2) or by the element named (vehicle.inertia_kgm2[2]).
+Shares the CSV metadata reader and the figure style of scripts/plot.py. Bad input (a cut last row
+included: --resume finishes the campaign first) prints a one-line error on stderr and exits with status 2,
+before any figure is written.
 """
 import argparse
 import sys
@@ -33,6 +37,8 @@ def load_rows(path):
         n = len(header)
         rows = []
         for line in f:
+            if not line.endswith("\n"):  # a campaign killed while writing it
+                raise plot.InputError(f"its last row is cut short: bioquad_campaign --resume finishes it ({line[:40]}...)")
             line = line.rstrip("\n")
             if not line or line.startswith("#"):
                 continue
@@ -48,7 +54,23 @@ def load_rows(path):
 
 def column(header, rows, name, rows_of=None):
     i = header.index(name)
-    return np.array([float(r[i]) if r[i] not in ("", "nan") else np.nan for r in (rows_of or rows)])
+    try:
+        return np.array([float(r[i]) if r[i] not in ("", "nan") else np.nan for r in (rows_of or rows)])
+    except ValueError:
+        raise plot.InputError(f"{name}: not a numeric column") from None
+
+
+def scale(values):
+    """'log' when every finite value is positive (and there is one), else 'linear': a log axis cannot show
+    a zero (a metric such as time_at_rotor_limits_s), and one without data cannot be drawn at all."""
+    v = np.concatenate([np.asarray(x, dtype=float) for x in values]) if len(values) else np.array([])
+    v = v[np.isfinite(v)]
+    return "log" if len(v) and (v > 0).all() else "linear"
+
+
+def sampled_columns(header):
+    """The sampled elements: the columns between controller and noise_seed."""
+    return header[2:header.index("noise_seed")]
 
 
 def per_controller(meta, header, rows):
@@ -97,7 +119,7 @@ def figures(meta, header, rows, metric, params, out, prefix):
     data = [d[np.isfinite(d)] for d in data]
     fig, ax = plt.subplots(figsize=(max(6, 0.8 * len(names)), 4))
     ax.boxplot([d if len(d) else [np.nan] for d in data], tick_labels=names, showfliers=True)
-    ax.set_yscale("log")
+    ax.set_yscale(scale(data))
     ax.set_ylabel(metric)
     ax.set_title(f"{metric} per controller (flights that ran)")
     ax.tick_params(axis="x", rotation=45)
@@ -109,22 +131,21 @@ def figures(meta, header, rows, metric, params, out, prefix):
         if len(d):
             x = np.sort(d)
             ax.step(x, np.arange(1, len(x) + 1) / len(x), where="post", color=f"C{i}", label=name)
-    ax.set_xscale("log")
+    ax.set_xscale(scale(data))
     ax.set_xlabel(metric)
     ax.set_ylabel("fraction of flights")
     ax.set_title(f"CDF of {metric}")
-    ax.legend(fontsize=8)
+    if any(len(d) for d in data):
+        ax.legend(fontsize=8)
     ax.grid(True)
     save(fig, out, f"{prefix}{metric}_cdf.png")
 
     for p in params:
-        cols = [h for h in header if h == p or h.startswith(p + "[")]
-        if not cols:
-            raise plot.InputError(f"--param {p}: not a sampled column (columns: {', '.join(header[2:8])}, ...)")
+        cols = [h for h in sampled_columns(header) if h == p or h.startswith(p + "[")]
         fig, ax = plt.subplots(figsize=(7, 4))
         for i, (name, rs) in enumerate(groups):
             ax.scatter(column(header, rs, cols[0]), column(header, rs, metric), s=4, color=f"C{i}", label=name)
-        ax.set_yscale("log")
+        ax.set_yscale(scale(data))
         ax.set_xlabel(cols[0])
         ax.set_ylabel(metric)
         ax.set_title(f"{metric} against {cols[0]}")
@@ -144,8 +165,13 @@ def main():
     a = ap.parse_args()
     try:
         meta, header, rows = load_rows(a.rows)
-        if a.metric not in header:
-            raise plot.InputError(f"--metric {a.metric}: not a column of the rows file")
+        metrics = header[header.index("samples") + 1:header.index("reason")]
+        if a.metric not in metrics:
+            raise plot.InputError(f"--metric {a.metric}: not a summary metric of the rows file ({', '.join(metrics[:4])}, ...)")
+        for p in a.param:  # checked before any figure is written
+            if not any(h == p or h.startswith(p + "[") for h in sampled_columns(header)):
+                raise plot.InputError(f"--param {p}: not a sampled column (the sampled ones: "
+                                      f"{', '.join(sampled_columns(header)) or 'none'})")
         a.out.mkdir(parents=True, exist_ok=True)
         figures(meta, header, rows, a.metric, a.param, a.out, a.prefix)
         table = summary_table(meta, header, rows, a.metric)

@@ -327,6 +327,40 @@ class CampaignCli(unittest.TestCase):
                 self.assertEqual(p.returncode, -sig)
                 self.assertEqual(os.listdir(out_dir), [])
 
+    def test_report_script(self):
+        # scripts/campaign_report.py on rows whose metric is null everywhere (flights shorter than the
+        # transient) or zero (time at the rotor limits): it drew log axes and died with a traceback.
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            self.skipTest("matplotlib not installed (scripts/requirements.txt)")
+        report = [sys.executable, SOURCE / "scripts" / "campaign_report.py"]
+        spec = self.spec(flights=4)
+        rows = self.dir / "rows.csv"
+        self.campaign(spec, "--out", rows, "--quiet")
+        for metric in ("rms_position_error_after_transient_m", "time_at_rotor_limits_s"):
+            with self.subTest(metric=metric):
+                out = self.dir / metric
+                r = run(*report, rows, "--out", out, "--metric", metric, "--param", "vehicle.mass_kg",
+                        "--param", "noise.position_m", "--markdown", "-")
+                self.assertEqual(r.returncode, 0, r.stderr)
+                self.assertEqual(sorted(p.name for p in out.iterdir()),
+                                 sorted(["pass_rate.png", f"{metric}_box.png", f"{metric}_cdf.png",
+                                         f"{metric}_vs_vehicle_mass_kg.png", f"{metric}_vs_noise_position_m.png"]))
+                self.assertIn("| `cb-fbsmc` | 4 | 100.0 % | 0 | 0 |", r.stdout)
+        cut = self.dir / "cut.csv"
+        cut.write_bytes(rows.read_bytes()[:-5])
+        for args, words in (([rows, "--param", "controller"], ["--param controller: not a sampled column"]),
+                            ([rows, "--metric", "status"], ["--metric status: not a summary metric"]),
+                            ([cut], ["last row is cut short", "--resume"])):
+            with self.subTest(args=args):
+                r = run(*report, *args, "--out", self.dir / "bad")
+                self.assertEqual(r.returncode, 2, r.stderr)
+                self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+                for w in words:
+                    self.assertIn(w, r.stderr)
+                self.assertFalse((self.dir / "bad").exists())
+
     def test_a_failed_write_of_standard_output_is_exit_3(self):
         spec = self.spec()
         self.campaign(spec, "--out", self.dir / "one.csv", "--quiet")
