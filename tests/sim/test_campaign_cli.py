@@ -375,11 +375,24 @@ class CampaignCli(unittest.TestCase):
     def test_slurm_array_recipe(self):
         spec = self.spec()
         script = SOURCE / "scripts" / "campaign_slurm.sh"
-        for task in (1, 2, 3, 4):
-            env = dict(os.environ, SLURM_ARRAY_TASK_ID=str(task), SLURM_ARRAY_TASK_COUNT="4",
-                       SLURM_CPUS_PER_TASK="1", BIOQUAD_CAMPAIGN=CAMPAIGN)
-            r = run("bash", script, spec, self.dir / "slurm", env=env)
+        def task(k, count, **extra):
+            env = {key: value for key, value in os.environ.items() if key != "SHARDS"}
+            env.update(SLURM_ARRAY_TASK_ID=str(k), SLURM_ARRAY_TASK_COUNT=str(count), SLURM_CPUS_PER_TASK="1",
+                       BIOQUAD_CAMPAIGN=CAMPAIGN, **extra)
+            return run("bash", script, spec, self.dir / "slurm", env=env)
+        for k in (1, 2, 4):
+            r = task(k, 4)
             self.assertEqual(r.returncode, 0, r.stderr)
+        # shard 3 flown again alone (sbatch --array=3: SLURM_ARRAY_TASK_COUNT is 1), which needs SHARDS;
+        # without it the task was --shard 3/1
+        for k, count in ((3, 1), (0, 4)):
+            r = task(k, count)
+            self.assertEqual(r.returncode, 2, r.stderr)
+            self.assertIn(f"array task {k} is not a shard of {count}", r.stderr)
+            self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+        self.assertFalse((self.dir / "slurm" / "shard3.csv").exists())
+        r = task(3, 1, SHARDS="4")
+        self.assertEqual(r.returncode, 0, r.stderr)
         shards = sorted((self.dir / "slurm").glob("shard*.csv"))
         self.assertEqual(len(shards), 4)
         self.campaign("merge", "--out", self.dir / "slurm.csv", *shards)
