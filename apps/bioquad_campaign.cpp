@@ -24,6 +24,7 @@
 #include <new>
 #include <set>
 #include <sstream>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <thread>
 #include <unistd.h>
@@ -306,6 +307,16 @@ struct Options {
   bool resume = false, quiet = false;
 };
 
+/// Takes the rows file for this process (flock, released when it exits): a second bioquad_campaign on the
+/// same --out (a --resume while the first still runs: a requeued Slurm task, the same command in two
+/// terminals) would append the same flights again. false (reported) when another process holds it; a
+/// file system without locks is not an error.
+bool lock_rows(int fd, const std::string& path) {
+  if (::flock(fd, LOCK_EX | LOCK_NB) == 0 || errno != EWOULDBLOCK) return true;
+  usage_error("--out: '" + path + "' is being written by another bioquad_campaign: let it finish, or stop it and --resume");
+  return false;
+}
+
 /// The rows file of a run: created new (it must not exist), or with --resume reopened for appending after
 /// its complete rows, which are returned in `done`. No output may be an input (the campaign file, a base
 /// scenario file). Returns the descriptor, or -1 with `status` set (the error was reported).
@@ -343,6 +354,10 @@ int open_rows(const Options& o, const Campaign& c, const std::string& header, co
       usage_error("--out: cannot create '" + o.out + "': " + std::strerror(errno));
       return -1;
     }
+    if (!lock_rows(fd, o.out)) {  // a --resume took it between our create and lock: it is that one's now
+      ::close(fd);
+      return -1;
+    }
     if (!write_all(fd, header)) {
       const int err = errno;
       ::close(fd);
@@ -356,8 +371,19 @@ int open_rows(const Options& o, const Campaign& c, const std::string& header, co
     usage_error("--resume: '" + o.out + "' is not a regular file");
     return -1;
   }
+  // Opened and locked before it is read: what is read is what no other process appends to.
+  const int fd = ::open(o.out.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) {
+    usage_error("--resume: cannot open '" + o.out + "' for appending: " + std::strerror(errno));
+    return -1;
+  }
+  if (!lock_rows(fd, o.out)) {
+    ::close(fd);
+    return -1;
+  }
   const std::optional<std::string> text = read_all(o.out, error);
   if (!text) {
+    ::close(fd);
     usage_error("--resume: " + error);
     return -1;
   }
@@ -366,6 +392,7 @@ int open_rows(const Options& o, const Campaign& c, const std::string& header, co
   // A file killed while its header was written is a prefix of the header: written again.
   const bool header_only = header.compare(0, text->size(), *text) == 0;
   if (!header_only && (f.meta != expected.meta || f.header != expected.header)) {
+    ::close(fd);
     usage_error("--resume: '" + o.out + "' holds rows of another campaign or shard (fingerprint " +
                 meta_value(f, "fingerprint") + ", shard " + meta_value(f, "shard") + "; this is " + c.fingerprint +
                 ", shard " + shard_text + ")");
@@ -380,20 +407,21 @@ int open_rows(const Options& o, const Campaign& c, const std::string& header, co
         for (std::size_t i = 0; i < c.controllers.size(); ++i)
           if (c.controllers[i].name == name) ci = i;
       if (ci == c.controllers.size()) {
+        ::close(fd);
         usage_error("--resume: '" + o.out + "' has a row that is not of this campaign: " + row.substr(0, 60));
         return -1;
       }
       if (!done.emplace(flight, ci).second) {
+        ::close(fd);
         usage_error("--resume: '" + o.out + "' holds flight " + std::to_string(flight) + " with " + name + " twice");
         return -1;
       }
     }
-  const int fd = ::open(o.out.c_str(), O_WRONLY | O_CLOEXEC);
   // A row cut by the kill is dropped (its flight is flown again).
   const off_t keep = header_only ? 0 : off_t(f.complete_bytes);
-  if (fd < 0 || ::ftruncate(fd, keep) != 0 || ::lseek(fd, 0, SEEK_END) < 0) {
+  if (::ftruncate(fd, keep) != 0 || ::lseek(fd, 0, SEEK_END) < 0) {
     const int err = errno;
-    if (fd >= 0) ::close(fd);
+    ::close(fd);
     usage_error("--resume: cannot open '" + o.out + "' for appending: " + std::strerror(err));
     return -1;
   }

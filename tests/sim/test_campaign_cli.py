@@ -254,6 +254,23 @@ class CampaignCli(unittest.TestCase):
         # a resume of another campaign's file is refused
         self.bad([self.spec("x.toml", seed=9, flights=400, duration=1.0), "--out", out, "--resume"], ["another campaign"])
 
+    def test_a_second_process_on_the_same_rows_file_is_refused(self):
+        # A --resume while the first process still writes the file (a requeued Slurm task, the same command
+        # in two terminals) appended the same flights again; it is refused until that process has ended.
+        spec = self.spec(flights=400, duration=1.0)
+        out = self.dir / "rows.csv"
+        p = subprocess.Popen([CAMPAIGN, spec, "--threads", "1", "--out", out, "--quiet"])
+        deadline = time.time() + 60
+        while time.time() < deadline and (not out.exists() or len(data_rows(out)) < 5):
+            time.sleep(0.02)
+        self.bad([spec, "--threads", "1", "--out", out, "--resume", "--quiet"], ["is being written by another"])
+        p.send_signal(signal.SIGKILL)
+        p.wait()
+        self.assertLess(len(data_rows(out)) - 1, 800, "the campaign finished before the kill: make it longer")
+        self.campaign(spec, "--threads", "2", "--out", out, "--resume", "--quiet")  # the lock died with it
+        self.campaign("merge", "--out", self.dir / "merged.csv", out)
+        self.assertEqual(len(data_rows(self.dir / "merged.csv")), 1 + 800)
+
     def test_signals_keep_whole_rows_and_remove_temporaries(self):
         """SIGTERM stops cleanly (exit 130); SIGHUP ends at once with its status and removes the temporary
         trajectory files; a file-size limit (SIGXFSZ) cuts a row. Each time the rows file holds only whole
