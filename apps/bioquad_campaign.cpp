@@ -205,7 +205,8 @@ std::optional<int> parse(CLI::App& app, int argc, char** argv) {
 
 const char* const exit_status_help =
     "Exit status: 0 done (flights that fail their criteria are results, not errors); 2 bad input, nothing "
-    "written; 3 an output could not be written; 130 interrupted by SIGINT or SIGTERM (--resume finishes it). "
+    "written; 3 an output could not be written; 130 interrupted by SIGINT or SIGTERM (a campaign run: --resume "
+    "finishes it; merge and --rerun end with the signal's status). "
     "docs/campaign.md";
 
 int merge_main(int argc, char** argv) {
