@@ -21,6 +21,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <mutex>
 #include <new>
 #include <set>
 #include <sstream>
@@ -559,7 +560,18 @@ int run_main(int argc, char** argv) {
     failed += !r.pass;
     progress.row(r.samples);
   };
-  run.on_trajectory_error = [](const std::string& e) { report("warning: ", e); };
+  // A trajectory that cannot be written does not stop the flights (their rows are the results), but the
+  // run ends with exit 3; one line for the first, a count at the end (not one line per flight).
+  std::mutex trajectory_lock;  // called from the worker threads
+  long long trajectory_errors = 0;
+  std::string first_trajectory_error;
+  run.on_trajectory_error = [&](const std::string& e) {
+    const std::lock_guard<std::mutex> guard(trajectory_lock);
+    if (trajectory_errors++ == 0) {
+      first_trajectory_error = e;
+      report("warning: ", e + " (the flights go on; further trajectory errors are counted)");
+    }
+  };
   struct sigaction action {};
   action.sa_handler = on_signal;
   sigemptyset(&action.sa_mask);
@@ -576,12 +588,16 @@ int run_main(int argc, char** argv) {
     report("", std::to_string(rows) + " rows written to " + o.out + " (" + std::to_string(failed) +
                    " failed the criteria: " + std::to_string(faults) + " faults, " + std::to_string(invalid) +
                    " invalid)");
+  if (trajectory_errors > 0)
+    report("error: ", std::to_string(trajectory_errors) + " trajectory file" + (trajectory_errors > 1 ? "s" : "") +
+                          " could not be written (the first: " + first_trajectory_error +
+                          "); the rows are complete, and --rerun I --controller NAME prints a flight's command");
   if (stop_requested.load() && rows < total) {
     report("interrupted: ", std::to_string(total - rows) + " of " + std::to_string(total) +
                                 " rows missing; --resume finishes them");
     return exit_interrupted;
   }
-  return exit_ok;
+  return trajectory_errors > 0 ? exit_io : exit_ok;
 }
 
 int run(int argc, char** argv) {

@@ -378,6 +378,23 @@ class CampaignCli(unittest.TestCase):
                     self.assertIn(w, r.stderr)
                 self.assertFalse((self.dir / "bad").exists())
 
+    def test_trajectories_that_cannot_be_written_are_exit_3_and_counted(self):
+        # They were one warning per flight and exit 0; the rows are still all flown and written.
+        spec = self.spec(flights=4)
+        traj = self.dir / "traj"
+        for i in range(4):
+            for c in ("bb-fbsmc", "cb-fbsmc"):
+                (traj / f"flight{i}_{c}.csv").mkdir(parents=True)  # a directory where the file would go
+        out = self.dir / "rows.csv"
+        r = run(CAMPAIGN, spec, "--out", out, "--trajectories", "all", "--trajectory-dir", traj, "--quiet")
+        self.assertEqual(r.returncode, 3, r.stderr)
+        lines = r.stderr.strip().splitlines()
+        self.assertEqual(len(lines), 2, r.stderr)
+        self.assertIn("warning: cannot write", lines[0])
+        self.assertIn("error: 8 trajectory files could not be written", lines[1])
+        self.campaign("merge", "--out", self.dir / "merged.csv", out)
+        self.assertEqual(len(data_rows(self.dir / "merged.csv")), 1 + 8)
+
     def test_a_failed_write_of_standard_output_is_exit_3(self):
         spec = self.spec()
         self.campaign(spec, "--out", self.dir / "one.csv", "--quiet")
