@@ -315,7 +315,8 @@ struct Options {
 /// file system without locks is not an error.
 bool lock_rows(int fd, const std::string& path) {
   if (::flock(fd, LOCK_EX | LOCK_NB) == 0 || errno != EWOULDBLOCK) return true;
-  usage_error("--out: '" + path + "' is being written by another bioquad_campaign: let it finish, or stop it and --resume");
+  usage_error("--out: '" + path +
+              "' is being written by another bioquad_campaign: let it finish, or stop it and --resume");
   return false;
 }
 

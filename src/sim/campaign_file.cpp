@@ -385,7 +385,8 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
             targets[j].first < target.first + target.count)
           r.fail("key", *r.take("key"),
                  "\"" + *key + "\" is distributed twice" +
-                     (c.vary[j].key == *key ? std::string() : " (vary[" + std::to_string(j) + "] sets \"" + c.vary[j].key + "\")"));
+                     (c.vary[j].key == *key ? std::string()
+                                            : " (vary[" + std::to_string(j) + "] sets \"" + c.vary[j].key + "\")"));
       targets.push_back(target);
       Variation var;
       var.key = *key;
@@ -458,7 +459,8 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
       PassCriterion crit{metric, r.number("max"), r.number("min")};
       if (!crit.max && !crit.min) throw Failure{"pass." + metric, node.source().begin, "needs max or min"};
       if (crit.max && crit.min && *crit.min > *crit.max)
-        r.fail("min", *r.take("min"), "must be <= max (" + g(*crit.min) + " > " + g(*crit.max) + "): no flight could pass");
+        r.fail("min", *r.take("min"),
+               "must be <= max (" + g(*crit.min) + " > " + g(*crit.max) + "): no flight could pass");
       r.finish();
       c.pass.push_back(crit);
     }
