@@ -9,19 +9,24 @@
 #
 # Environment: BUILD_DIR (default build/release), THREADS (default: the machine's cores), OUT_DIR (rows
 # file and scratch, default BUILD_DIR/campaign), SHARD (default 1/1), RESUME=1 (finish an interrupted run's
-# rows file instead of starting again).
+# rows file instead of starting again), FRESH=1 (delete an earlier run's rows file and start again). An
+# earlier rows file with neither is refused (exit 2): it may be an interrupted run of many minutes.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 BUILD_DIR=${BUILD_DIR:-build/release}
 THREADS=${THREADS:-$(nproc)}
 OUT_DIR=${OUT_DIR:-$BUILD_DIR/campaign}
 SHARD=${SHARD:-1/1}
+rows=$OUT_DIR/robustness.csv
+if [ -e "$rows" ] && [ "${RESUME:-0}" != 1 ] && [ "${FRESH:-0}" != 1 ]; then
+  echo "campaign.sh: error: $rows exists (an earlier run): RESUME=1 finishes it, FRESH=1 deletes it and starts again" >&2
+  exit 2
+fi
 if [ ! -f "$BUILD_DIR/build.ninja" ]; then cmake --preset release >/dev/null; fi
 cmake --build "$BUILD_DIR" --target bioquad_campaign >/dev/null
 python=python3
 if [ -x .venv/bin/python ]; then python=.venv/bin/python; fi
 mkdir -p "$OUT_DIR"
-rows=$OUT_DIR/robustness.csv
 resume=()
 if [ "${RESUME:-0}" = 1 ]; then resume=(--resume); else rm -f "$rows"; fi
 "$python" scripts/campaign_doc.py run --campaign "$BUILD_DIR/apps/bioquad_campaign" --spec examples/campaigns/robustness.toml \

@@ -406,6 +406,22 @@ class CampaignCli(unittest.TestCase):
                 self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
                 self.assertIn("No space left on device", r.stderr)
 
+    def test_campaign_script_keeps_an_earlier_rows_file(self):
+        # scripts/campaign.sh deleted an earlier rows file unless RESUME=1: one forgotten variable lost an
+        # interrupted run of many minutes. It refuses before building or flying anything.
+        out = self.dir / "campaign"
+        out.mkdir()
+        (out / "robustness.csv").write_text("precious\n")
+        env = {k: v for k, v in os.environ.items() if k not in ("RESUME", "FRESH")}
+        env.update(OUT_DIR=str(out), BUILD_DIR=str(self.dir / "no-build"), SHARD="1/500")
+        r = run("bash", SOURCE / "scripts" / "campaign.sh", env=env)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+        self.assertIn("RESUME=1 finishes it, FRESH=1 deletes it", r.stderr)
+        self.assertEqual((out / "robustness.csv").read_text(), "precious\n")
+        self.assertEqual(sorted(os.listdir(out)), ["robustness.csv"])
+        self.assertFalse((self.dir / "no-build").exists())
+
     def test_slurm_array_recipe(self):
         spec = self.spec()
         script = SOURCE / "scripts" / "campaign_slurm.sh"
