@@ -257,19 +257,26 @@ class CampaignCli(unittest.TestCase):
     def test_a_second_process_on_the_same_rows_file_is_refused(self):
         # A --resume while the first process still writes the file (a requeued Slurm task, the same command
         # in two terminals) appended the same flights again; it is refused until that process has ended.
-        spec = self.spec(flights=400, duration=1.0)
+        spec = self.spec(flights=4000, duration=1.0)  # about 8 s of flights: both runs are stopped early
         out = self.dir / "rows.csv"
-        p = subprocess.Popen([CAMPAIGN, spec, "--threads", "1", "--out", out, "--quiet"])
-        deadline = time.time() + 60
-        while time.time() < deadline and (not out.exists() or len(data_rows(out)) < 5):
-            time.sleep(0.02)
+
+        def start_and_wait(*extra):
+            before = len(data_rows(out)) if out.exists() else 0
+            p = subprocess.Popen([CAMPAIGN, spec, "--threads", "1", "--out", out, "--quiet", *extra])
+            deadline = time.time() + 60
+            while time.time() < deadline and (not out.exists() or len(data_rows(out)) < before + 5):
+                time.sleep(0.02)
+            return p
+        first = start_and_wait()
         self.bad([spec, "--threads", "1", "--out", out, "--resume", "--quiet"], ["is being written by another"])
-        p.send_signal(signal.SIGKILL)
-        p.wait()
-        self.assertLess(len(data_rows(out)) - 1, 800, "the campaign finished before the kill: make it longer")
-        self.campaign(spec, "--threads", "2", "--out", out, "--resume", "--quiet")  # the lock died with it
-        self.campaign("merge", "--out", self.dir / "merged.csv", out)
-        self.assertEqual(len(data_rows(self.dir / "merged.csv")), 1 + 800)
+        first.send_signal(signal.SIGKILL)
+        first.wait()
+        second = start_and_wait("--resume")  # the lock died with the first process
+        second.send_signal(signal.SIGTERM)
+        self.assertEqual(second.wait(timeout=60), 130)
+        keys = [tuple(r.split(",")[:2]) for r in data_rows(out)[1:]]
+        self.assertEqual(len(keys), len(set(keys)), "a flight is in the rows file twice")
+        self.assertLess(len(keys), 8000, "the campaign finished before the kill: make it longer")
 
     def test_signals_keep_whole_rows_and_remove_temporaries(self):
         """SIGTERM stops cleanly (exit 130); SIGHUP ends at once with its status and removes the temporary
