@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <charconv>
@@ -118,6 +119,22 @@ bool row_key(const std::string& row, long long& flight, std::string& controller)
   const auto [end, ec] = std::from_chars(row.data(), row.data() + c1, flight);
   controller = row.substr(c1 + 1, c2 - c1 - 1);
   return ec == std::errc() && end == row.data() + c1;
+}
+
+/// A row as the campaign writes it (campaign.cpp, format_row): the header's number of fields, the last
+/// one (the reason) quoted with its quotes doubled, no other field holding a comma or a quote. A row
+/// damaged inside the file (not cut at its end by a kill) would otherwise be kept by --resume and merge.
+bool row_shape_ok(const std::string& row, std::size_t columns) {
+  const std::size_t open = row.find(",\"");
+  if (open == std::string::npos || row.size() < open + 3 || row.back() != '"') return false;
+  if (std::size_t(std::count(row.begin(), row.begin() + std::ptrdiff_t(open), ',')) + 2 != columns) return false;
+  for (std::size_t i = open + 2; i + 1 < row.size(); ++i)
+    if (row[i] == '"' && (row[++i] != '"' || i + 1 >= row.size())) return false;
+  return true;
+}
+
+std::size_t column_count(const std::string& header) {
+  return std::size_t(std::count(header.begin(), header.end(), ',')) + 1;
 }
 
 std::optional<std::string> read_all(const std::string& path, std::string& error) {
@@ -257,7 +274,11 @@ int merge_main(int argc, char** argv) {
       return usage_error("'" + path + "' is from another campaign than '" + first + "' (fingerprint " +
                          meta_value(f, "fingerprint") + ", not " + fingerprint + ")");
     }
-    for (const std::string& row : f.rows) {
+    for (std::size_t line = 0; line < f.rows.size(); ++line) {
+      const std::string& row = f.rows[line];
+      if (!row_shape_ok(row, column_count(header)))
+        return usage_error("'" + path + "': line " + std::to_string(f.meta.size() + 2 + line) +
+                           " is not a whole row of its header's columns (a damaged file): " + row.substr(0, 60));
       long long flight = 0;
       std::string name;
       std::size_t ci = controllers.size();
@@ -394,6 +415,11 @@ int open_rows(const Options& o, const Campaign& c, const std::string& header, co
   const RowsFile expected = split_rows(header);
   // A file killed while its header was written is a prefix of the header: written again.
   const bool header_only = header.compare(0, text->size(), *text) == 0;
+  if (!header_only && f.meta == expected.meta && f.header != expected.header) {
+    ::close(fd);
+    usage_error("--resume: '" + o.out + "': its column line is not this campaign's, with the same metadata (a damaged file)");
+    return -1;
+  }
   if (!header_only && (f.meta != expected.meta || f.header != expected.header)) {
     ::close(fd);
     usage_error("--resume: '" + o.out + "' holds rows of another campaign or shard (fingerprint " +
@@ -402,7 +428,15 @@ int open_rows(const Options& o, const Campaign& c, const std::string& header, co
     return -1;
   }
   if (!header_only)
-    for (const std::string& row : f.rows) {
+    for (std::size_t line = 0; line < f.rows.size(); ++line) {
+      const std::string& row = f.rows[line];
+      if (!row_shape_ok(row, column_count(f.header))) {
+        ::close(fd);
+        usage_error("--resume: '" + o.out + "': line " + std::to_string(f.meta.size() + 2 + line) +
+                    " is not a whole row of its header's columns (a damaged file; delete that line to fly it again): " +
+                    row.substr(0, 60));
+        return -1;
+      }
       long long flight = 0;
       std::string name;
       std::size_t ci = c.controllers.size();

@@ -233,6 +233,32 @@ class CampaignCli(unittest.TestCase):
         self.assertFalse(out.exists())
         self.campaign("merge", "--out", out, self.dir / "s2.csv", self.dir / "s1.csv")
 
+    def test_a_damaged_row_inside_a_rows_file_is_refused(self):
+        # A row damaged inside the file (not a row cut at its end by a kill) was kept by --resume and merge.
+        spec = self.spec(flights=3)
+        good = self.dir / "good.csv"
+        self.campaign(spec, "--out", good, "--quiet")
+        lines = good.read_text().split("\n")
+        header_at = next(i for i, l in enumerate(lines) if l.startswith("flight,"))
+        damaged = {"a field lost": lambda l: l.replace(",", "", 1),
+                   "a field too many": lambda l: l.replace(",", ",,", 1),
+                   "an unclosed reason": lambda l: l[:-1],
+                   "a lone quote in the reason": lambda l: l[:-1] + '"x"'}
+        for how, damage in damaged.items():
+            with self.subTest(how=how):
+                bad = self.dir / "bad.csv"
+                row = header_at + 2
+                bad.write_text("\n".join(lines[:row] + [damage(lines[row])] + lines[row + 1:]))
+                before = bad.read_bytes()
+                line = f"line {row + 1} is not a whole row"
+                self.bad(["merge", "--out", self.dir / "m.csv", bad], [line])
+                self.bad([spec, "--out", bad, "--resume", "--quiet"], [line, "damaged"])
+                self.assertEqual(bad.read_bytes(), before)
+        bad.write_text("\n".join(lines[:header_at] + [lines[header_at].replace("noise_seed", "noise_sed")] +
+                                 lines[header_at + 1:]))
+        self.bad([spec, "--out", bad, "--resume", "--quiet"], ["its column line is not this campaign's"])
+        self.assertFalse((self.dir / "m.csv").exists())
+
     def test_resume_after_sigkill_loses_and_duplicates_nothing(self):
         spec = self.spec(flights=400, duration=1.0)
         out = self.dir / "killed.csv"
