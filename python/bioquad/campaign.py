@@ -97,6 +97,23 @@ def run_campaign(spec: SpecLike, executor: Any = None, shards: Optional[int] = N
     file only once it is complete. A campaign that is not valid raises ScenarioError with the CLI's one-line
     message.
     """
+    # Arguments are checked before anything flies: a campaign can take hours, and a bad argument found
+    # afterwards would throw its rows away.
+    if shards is not None and (isinstance(shards, bool) or not isinstance(shards, int) or shards < 1):
+        raise ValueError(f"shards: must be a whole number >= 1 or None (got {shards!r})")
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise ValueError(f"threads: must be a whole number >= 1 (got {threads!r})")
+    target = None
+    if parquet is not None:
+        target = Path(os.fspath(parquet))
+        parent = target.parent if str(target.parent) else Path(".")
+        if not parent.is_dir():
+            raise FileNotFoundError(f"parquet: directory '{parent}' does not exist")
+        if target.is_dir():
+            raise IsADirectoryError(f"parquet: '{target}' is a directory")
+        if not os.access(parent, os.W_OK):
+            raise PermissionError(f"parquet: directory '{parent}' is not writable")
+        import pyarrow  # noqa: F401  (ImportError now, not after the flights)
     text, origin, directory = _source(spec)
     info = _core._campaign_info(text, origin, directory)
     flights = int(info["flights"])
@@ -123,8 +140,7 @@ def run_campaign(spec: SpecLike, executor: Any = None, shards: Optional[int] = N
     if len(df) != expected or df.duplicated(["flight", "controller"]).any():
         raise RuntimeError(f"the shards returned {len(df)} rows, not the campaign's {expected}")
     df.attrs.update(campaign=info["name"], fingerprint=info["fingerprint"], flights=flights)
-    if parquet is not None:
-        target = Path(os.fspath(parquet))
+    if target is not None:
         temp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
         try:
             df.to_parquet(temp, engine="pyarrow", index=False)

@@ -108,3 +108,30 @@ def test_errors_are_the_cli_messages(tmp_path):
     text = SPEC.format(flights=3).replace("flights = 3", "flights = 0")
     with pytest.raises(bioquad.ScenarioError, match=r"<string>:4:11: flights: must be in \[1, 2\^40\]"):
         bioquad.run_campaign(text)
+
+
+@pytest.mark.parametrize("kwargs, error, match", [
+    ({"shards": 0}, ValueError, r"shards: must be a whole number >= 1 or None \(got 0\)"),
+    ({"shards": -2}, ValueError, r"shards: must be a whole number >= 1 or None \(got -2\)"),
+    ({"shards": 2.5}, ValueError, r"shards: must be a whole number >= 1 or None \(got 2.5\)"),
+    ({"shards": True}, ValueError, r"shards: .*\(got True\)"),
+    ({"threads": 0}, ValueError, r"threads: must be a whole number >= 1 \(got 0\)"),
+    ({"threads": "2"}, ValueError, r"threads: must be a whole number >= 1 \(got '2'\)"),
+])
+def test_bad_arguments_are_refused_before_any_flight(spec, kwargs, error, match):
+    with pytest.raises(error, match=match):
+        bioquad.run_campaign(spec(3), **kwargs)
+
+
+def test_a_parquet_target_that_cannot_be_written_is_refused_before_any_flight(spec, tmp_path, monkeypatch):
+    pytest.importorskip("pyarrow")
+    flown = []
+    real = bioquad.campaign.shard_rows
+    monkeypatch.setattr(bioquad.campaign, "shard_rows", lambda *a, **k: flown.append(a) or real(*a, **k))
+    with pytest.raises(FileNotFoundError, match=r"parquet: directory '.*missing' does not exist"):
+        bioquad.run_campaign(spec(3), parquet=tmp_path / "missing" / "runs.parquet")
+    with pytest.raises(IsADirectoryError, match=r"parquet: '.*' is a directory"):
+        bioquad.run_campaign(spec(3), parquet=tmp_path)
+    assert flown == []  # nothing flew
+    bioquad.run_campaign(spec(3), parquet=tmp_path / "runs.parquet")  # the same call with a good target flies
+    assert len(flown) == 1
