@@ -236,6 +236,11 @@ bool set_scenario_value(Scenario& s, const std::string& path, double value, std:
     why = path + ": a vector of " + std::to_string(info->elements) + " elements: set " + path + "[0] ... one by one";
     return false;
   }
+  // set_numeric() would truncate 33.2 to 33 (and make an out-of-range seed 0) without a word.
+  if (info->whole && !(value == std::floor(value) && info->contains(value))) {
+    why = path + ": " + number(value) + " is not a whole number in [" + number(info->lo) + ", " + number(info->hi) + "]";
+    return false;
+  }
   return set_numeric(s, path, 0, value);
 }
 

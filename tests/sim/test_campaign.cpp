@@ -330,6 +330,19 @@ TEST(CampaignFile, RefusesWhatWouldNotFlyAsWritten) {
             "t.toml:34:32: pass.rms_position_error_m.min: must be <= max (2 > 1): no flight could pass");
 }
 
+TEST(Campaign, SetScenarioValueTakesOnlyWholeNumbersForWholeKeys) {
+  Scenario s = *builtin_scenario("disturbed");
+  std::string why;
+  EXPECT_FALSE(set_scenario_value(s, "noise.seed", 33.2, why));
+  EXPECT_EQ(why, "noise.seed: 33.2 is not a whole number in [0, 9007199254740992]");
+  EXPECT_FALSE(set_scenario_value(s, "wind.seed", 0x1p60, why));
+  EXPECT_FALSE(set_scenario_value(s, "wind.seed", -1, why));
+  EXPECT_FALSE(set_scenario_value(s, "integrator.substeps", 2.5, why));
+  EXPECT_TRUE(set_scenario_value(s, "wind.seed", 0x1p53 - 1, why)) << why;
+  EXPECT_EQ(s.wind.seed, (std::uint64_t(1) << 53) - 1);
+  EXPECT_TRUE(set_scenario_value(s, "vehicle.mass_kg", 0.25, why)) << why;  // not a whole-number key
+}
+
 // A setting of the campaign file that the scenario refuses is reported at that setting.
 TEST(CampaignFile, OverridesAreReportedAtTheirValue) {
   std::string t = base_text;

@@ -111,6 +111,15 @@ CASES = [
     # the range of the scenario's seed keys (TOML integers are signed 64-bit)
     (["--scenario", "{dir}/noise.toml", "--seed", "9223372036854775808"],
      ["--seed", "'9223372036854775808' is not a whole number in [0, 2^63 - 1]"]),
+    # --set of a whole-number key (a seed, integrator.substeps): a whole number in the key's range, never
+    # truncated (33.2 flew seed 33) or made 0 (a seed above 2^53)
+    (["--scenario", "{dir}/noise.toml", "--set", "noise.seed=33.2"],
+     ["--set: noise.seed: 33.2 is not a whole number in [0, 9007199254740992]"]),
+    (["--scenario", "disturbed", "--set", "wind.seed=1e300"], ["--set: wind.seed: 1e+300 is not a whole number"]),
+    (["--scenario", "disturbed", "--set", "imu.seed=-1"], ["--set: imu.seed: -1 is not a whole number"]),
+    (["--scenario", "disturbed", "--set", "position_sensor.seed=0.5"], ["position_sensor.seed: 0.5 is not a whole"]),
+    (["--scenario", "disturbed", "--set", "integrator.substeps=2.5"],
+     ["--set: integrator.substeps: 2.5 is not a whole number in [1, 10000]"]),
     (["--scenario", "disturbed", "--duration", "10000.000001", "--rate", "1", "--log-rate", "1"],
      ["--duration", "duration 10000.000001 s is not a whole number of log periods"]),
     (["--scenario", "disturbed", "--duration", "0.30000001", "--rate", "10", "--log-rate", "10"],
@@ -320,6 +329,14 @@ class Hostile(unittest.TestCase):
                 r = run("--scenario", self.dir / "noise.toml", "--seed", text, *SHORT, "--summary", "-")
                 self.assertEqual(r.returncode, 0, r.stderr)
                 self.assertEqual(json.loads(r.stdout)["noise_seed"], value)
+
+    def test_set_takes_whole_numbers_of_seeds_exactly(self):
+        # Up to 2^53 a double holds every integer: --set noise.seed=N flies seed N, as --seed N does.
+        for text in ("33", "33.0", "9007199254740991", "9007199254740992"):
+            with self.subTest(seed=text):
+                r = run("--scenario", self.dir / "noise.toml", "--set", "noise.seed=" + text, *SHORT, "--summary", "-")
+                self.assertEqual(r.returncode, 0, r.stderr)
+                self.assertEqual(json.loads(r.stdout)["noise_seed"], int(float(text)))
 
     def test_names_are_escaped_in_the_csv_the_json_and_the_table(self):
         evil = 'a\nx,y,z\r\n1,2,3\x1b[31m\\'

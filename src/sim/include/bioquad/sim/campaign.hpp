@@ -125,7 +125,9 @@ std::optional<Scenario> flight_scenario(const Campaign& c, const FlightSample& f
 
 /// Sets one numeric scenario key by the paths a campaign distributes over (docs/scenarios.md): a scalar
 /// ("vehicle.mass_kg") or one element ("noise.position_m[2]"); an absent [noise] or [motor] is created with
-/// its defaults. false and why (one line) for an unknown path or a whole vector. No range check: validate().
+/// its defaults. false and why (one line) for an unknown path, a whole vector, or a whole-number key (a
+/// seed, integrator.substeps: KeyInfo::whole) given a value that is not a whole number in the key's range.
+/// No other range check: validate().
 bool set_scenario_value(Scenario& s, const std::string& path, double value, std::string& why);
 
 /// The `bioquad_sim` command line that flies exactly this flight alone (one line, shell-quoted).
