@@ -17,6 +17,10 @@ from . import _core
 
 SpecLike = Union[str, "os.PathLike[str]"]
 
+#: The rows file's seed columns: integers up to 2^63 - 1, kept exact (a float64 holds only 53 bits).
+#: noise_seed is in every rows file; the others when the campaign derives that seed (docs/campaign.md).
+SEED_COLUMNS = ("noise_seed", "wind_seed", "imu_seed", "position_sensor_seed")
+
 
 def _source(spec: SpecLike) -> Tuple[str, str, str]:
     """(text, origin, directory) of a campaign: a path to a ``.toml`` file, or the TOML text itself."""
@@ -73,7 +77,7 @@ def _frame(texts: List[str], controllers: List[str]):
             df[name] = np.array([x == "true" for x in col], dtype=bool)
         elif name in ("flight", "samples"):
             df[name] = np.array([int(x) for x in col], dtype=np.int64)
-        elif name == "noise_seed":
+        elif name in SEED_COLUMNS:
             df[name] = np.array([int(x) for x in col], dtype=np.uint64)
         else:
             df[name] = np.array([float(x) if x else np.nan for x in col], dtype=np.float64)
@@ -91,7 +95,8 @@ def run_campaign(spec: SpecLike, executor: Any = None, shards: Optional[int] = N
     split into ``shards`` shards (default: 1 without an executor, else 4 per worker thread reported by the
     executor, at most the number of flights), each one task flown with ``threads`` threads. The columns are
     the rows file's (flight, controller, every sampled element, noise_seed, status, pass, fault_cause,
-    fault_t_s, t_end_s, samples, every summary metric, reason), sorted by flight and controller (the
+    fault_t_s, t_end_s, samples, every summary metric, reason; after noise_seed, wind_seed, imu_seed and
+    position_sensor_seed when the campaign derives them), sorted by flight and controller (the
     campaign's order), as ``bioquad_campaign merge`` sorts them; ``df.attrs`` holds the campaign's name,
     fingerprint and number of flights. ``parquet``: also write the DataFrame there (pyarrow), replacing the
     file only once it is complete. A campaign that is not valid raises ScenarioError with the CLI's one-line

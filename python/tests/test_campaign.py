@@ -68,6 +68,26 @@ def test_rows_are_the_cli_rows(spec, sim_exe, tmp_path):
     assert df.loc[3, "vehicle.mass_kg"] == float(merged.splitlines()[7 + 3].split(",")[2])
 
 
+def test_seed_columns_are_exact_integers(source_dir, tmp_path):
+    # On a base scenario with turbulence and the estimator, each flight has its own wind, IMU and position
+    # sensor seeds (docs/campaign.md, "Randomness"): integer columns, the rows file's digits exactly.
+    base = (source_dir / "examples" / "scenarios" / "turbulence.toml").read_text()
+    (tmp_path / "turbulence.toml").write_text(base.replace("rate_hz = 10000", "rate_hz = 500"))
+    path = tmp_path / "t.toml"
+    path.write_text('schema_version = 1\nscenario = "turbulence.toml"\nflights = 3\nseed = 2\nduration_s = 0.1\n'
+                    'control_rate_hz = 500\ncontrollers = ["bb-fbsmc"]\n')
+    df = bioquad.run_campaign(path)
+    text = bioquad.campaign.shard_rows(path.read_text(), str(path), str(path.parent), 1, 1)
+    lines = [l for l in text.splitlines() if not l.startswith("#")]
+    header = lines[0].split(",")
+    seeds = ["noise_seed", "wind_seed", "imu_seed", "position_sensor_seed"]
+    assert header[header.index("noise_seed"):header.index("noise_seed") + 5] == seeds + ["status"]
+    for name in seeds:
+        assert df[name].dtype == "uint64", name
+        assert [int(x) for x in df[name]] == [int(l.split(",")[header.index(name)]) for l in lines[1:]], name
+    assert df["wind_seed"].nunique() == 3
+
+
 def test_same_rows_for_any_executor_and_shards(spec):
     path = spec(40)
     local = bioquad.run_campaign(path)

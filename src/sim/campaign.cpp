@@ -34,7 +34,10 @@ constexpr std::uint64_t mix(std::uint64_t z) noexcept {
 /// Counter-based draws: number j of stream `key` is mix(key + (j + 1) golden), independent of any other
 /// draw. Flight i's key is mix(mix(seed) + i); element e of the variations draws from stream
 /// mix(flight key + (e + 1) golden); the noise seed is draw 0 of the flight key itself, its top 63 bits
-/// (flight_noise_seed).
+/// (flight_noise_seed). The seeds of the base scenario's other random streams (wind.seed, imu.seed,
+/// position_sensor.seed) are draw 0 of stream mix(flight key ^ C), one odd constant C per seed kind
+/// (derived_seeds), its top 53 bits (flight_derived_seed): a stream of its own per kind, apart from the
+/// variations' and the noise seed's, so adding a [[vary]] or a section changes no other flight value.
 class Stream {
  public:
   explicit Stream(std::uint64_t key) noexcept : key_(key) {}
@@ -60,6 +63,42 @@ std::uint64_t flight_key(std::uint64_t seed, long long flight) noexcept {
 /// integer, which a scenario file can hold; docs/campaign.md).
 std::uint64_t flight_noise_seed(std::uint64_t key) noexcept { return Stream(key).next() >> 1; }
 static_assert((~std::uint64_t(0) >> 1) == max_seed);
+
+/// A seed key of the scenario that a campaign derives per flight when the base scenario has its stream.
+struct DerivedSeed {
+  const char* key;     ///< the scenario key, as a [[vary]] would name it
+  const char* column;  ///< the rows file's column
+  std::uint64_t stream;  ///< C of the stream mix(flight key ^ C): odd, distinct per kind
+  bool (*present)(const Scenario&);
+  std::uint64_t& (*seed)(Scenario&);
+  std::optional<std::uint64_t> FlightSample::*sample;
+};
+const DerivedSeed derived_seeds[] = {
+    {"wind.seed", "wind_seed", 0x2545f4914f6cdd1dULL,
+     [](const Scenario& s) { return s.wind.severity != TurbulenceSeverity::none; },
+     [](Scenario& s) -> std::uint64_t& { return s.wind.seed; }, &FlightSample::wind_seed},
+    {"imu.seed", "imu_seed", 0x5851f42d4c957f2dULL,
+     [](const Scenario& s) { return s.estimator != EstimatorKind::truth; },
+     [](Scenario& s) -> std::uint64_t& { return s.imu.seed; }, &FlightSample::imu_seed},
+    {"position_sensor.seed", "position_sensor_seed", 0xd1342543de82ef95ULL,
+     [](const Scenario& s) { return s.estimator != EstimatorKind::truth; },
+     [](Scenario& s) -> std::uint64_t& { return s.position_sensor.seed; }, &FlightSample::position_sensor_seed},
+};
+
+/// The campaign derives this seed: the base scenario has its stream and no [[vary]] sets its key (that
+/// one keeps the distributed value).
+bool derives(const Campaign& c, const DerivedSeed& d) {
+  if (!d.present(c.scenario)) return false;
+  for (const Variation& v : c.vary)
+    if (v.key == d.key) return false;
+  return true;
+}
+
+/// Flight `key`'s seed of stream C: the top 53 bits of draw 0, so it lies in [0, 2^53 - 1], where a double
+/// holds every integer: the re-run command passes it as `--set KEY=N`, which bioquad_sim reads as a double.
+std::uint64_t flight_derived_seed(std::uint64_t key, std::uint64_t stream) noexcept {
+  return Stream(mix(key ^ stream)).next() >> 11;
+}
 
 /// Max attempts of the truncated normal's rejection sampler; the loader refuses a truncation whose
 /// probability is below 1e-3, so 10,000 attempts all fail with probability below 1e-4.
@@ -190,6 +229,8 @@ FlightSample sample_flight(const Campaign& c, long long flight) {
   f.flight = flight;
   const std::uint64_t key = flight_key(c.seed, flight);
   f.noise_seed = flight_noise_seed(key);
+  for (const DerivedSeed& d : derived_seeds)
+    if (derives(c, d)) f.*d.sample = flight_derived_seed(key, d.stream);
   std::uint64_t element = 0;
   for (const Variation& v : c.vary)
     for (std::size_t e = 0; e < v.elements; ++e) {
@@ -218,6 +259,8 @@ std::optional<Scenario> flight_scenario(const Campaign& c, const FlightSample& f
     }
   set_numerics(s, settings);  // the loader resolved every key against the base scenario
   if (s.noise) s.noise->seed = f.noise_seed;
+  for (const DerivedSeed& d : derived_seeds)
+    if (const std::optional<std::uint64_t>& seed = f.*d.sample) d.seed(s) = *seed;
   if (std::optional<ScenarioError> problem = validate(s)) {
     why = problem->what();
     return std::nullopt;
@@ -258,6 +301,9 @@ std::string rerun_command(const Campaign& c, const FlightSample& f, std::size_t 
       cmd += " --set " + shell_quoted(element_name(v, e) + "=" + number(f.values[j]));
   Scenario flown = s;
   for (const Variation& v : c.vary) set_numeric(flown, v.key, 0, v.base[0]);  // creates [noise] if distributed
+  for (const DerivedSeed& d : derived_seeds)
+    if (const std::optional<std::uint64_t>& seed = f.*d.sample)
+      cmd += " --set " + std::string(d.key) + "=" + std::to_string(*seed);
   if (flown.noise) cmd += " --seed " + std::to_string(f.noise_seed);
   return cmd;
 }
@@ -266,8 +312,10 @@ std::vector<std::string> row_columns(const Campaign& c) {
   std::vector<std::string> cols = {"flight", "controller"};
   for (const Variation& v : c.vary)
     for (std::size_t e = 0; e < v.elements; ++e) cols.push_back(element_name(v, e));
-  for (const char* k : {"noise_seed", "status", "pass", "fault_cause", "fault_t_s", "t_end_s", "samples"})
-    cols.emplace_back(k);
+  cols.emplace_back("noise_seed");
+  for (const DerivedSeed& d : derived_seeds)
+    if (derives(c, d)) cols.emplace_back(d.column);
+  for (const char* k : {"status", "pass", "fault_cause", "fault_t_s", "t_end_s", "samples"}) cols.emplace_back(k);
   for (const MetricField& m : summary_metrics()) cols.emplace_back(m.key);
   cols.emplace_back("reason");
   return cols;
@@ -292,7 +340,10 @@ void format_row(const Campaign& c, const FlightSample& f, double fault_t_s, doub
   o = std::to_string(r.flight) + "," + c.controllers[r.controller].name;
   for (double x : f.values) o += "," + number(x);
   const bool ran = r.status != "invalid";
-  o += "," + std::to_string(f.noise_seed) + "," + r.status + "," + (r.pass ? "true" : "false") + ",";
+  o += "," + std::to_string(f.noise_seed);
+  for (const DerivedSeed& d : derived_seeds)
+    if (const std::optional<std::uint64_t>& seed = f.*d.sample) o += "," + std::to_string(*seed);
+  o += "," + r.status + "," + (r.pass ? "true" : "false") + ",";
   if (r.cause != Fault::none) o += fault_name(r.cause);
   o += ",";
   if (r.cause != Fault::none) o += number(fault_t_s);

@@ -522,9 +522,14 @@ std::optional<Campaign> parse_campaign(const std::string& text, const std::strin
     error = where + ": " + f.key + ": " + message;
     return std::nullopt;
   }
+  std::uint64_t h = fnv1a(BIOQUAD_VERSION_STRING, fnv1a(base_text, fnv1a(text)));
+  // A campaign whose flights have derived seeds (wind_seed, ...) is another one than the same file flown
+  // by a bioquad_campaign that kept the base scenario's seeds in every flight: their rows do not mix. A
+  // campaign without them keeps its fingerprint.
+  for (const std::string& col : row_columns(c))
+    if (col == "wind_seed" || col == "imu_seed" || col == "position_sensor_seed") h = fnv1a("," + col, h);
   char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx",
-                static_cast<unsigned long long>(fnv1a(BIOQUAD_VERSION_STRING, fnv1a(base_text, fnv1a(text)))));
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
   c.fingerprint = hex;
   return c;
 }

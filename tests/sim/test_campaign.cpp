@@ -1,15 +1,21 @@
 // The campaign library: counter-based sampling (depends on (seed, flight) only), each distribution's
-// support and moments, relative and factor forms, invalid flights, pass criteria, shards that partition
-// the flights, rows that do not depend on the thread count, and the loader's errors.
+// support and moments, relative and factor forms, the per-flight seeds of every random stream, invalid
+// flights, pass criteria, shards that partition the flights, rows that do not depend on the thread count,
+// and the loader's errors.
 #include <gtest/gtest.h>
 
 #include <bioquad/sim/campaign.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <mutex>
 #include <set>
+
+#include <unistd.h>
 
 namespace {
 
@@ -328,6 +334,188 @@ TEST(CampaignFile, RefusesWhatWouldNotFlyAsWritten) {
   // no flight could pass
   EXPECT_EQ(error_of(std::string(base_text) + "rms_position_error_m = { min = 2, max = 1 }\n"),
             "t.toml:34:32: pass.rms_position_error_m.min: must be <= max (2 > 1): no flight could pass");
+}
+
+// A base scenario with every other random stream: Dryden turbulence, and the complementary estimator on an
+// IMU and a position sensor (examples/scenarios/turbulence.toml, shortened to the control rate of 500 Hz).
+const char* turbulent_base = R"(schema_version = 2
+duration_s = 0.3
+estimator = "complementary"
+[initial_state]
+p_W = [0, 8, -8]
+v_W = [0.8, 0, 0.2]
+[reference]
+kind = "helix"
+[wind]
+mean_W = [3, 0, 0]
+severity = "moderate"
+seed = 1
+[drag]
+rotor_drag_xy_Nspm = 0.08
+body_drag_kgpm = 0.006
+[imu]
+rate_hz = 500
+gyro_noise_density = 5e-5
+accel_noise_density = 7e-4
+gyro_bias_walk = 1e-4
+seed = 1
+[position_sensor]
+rate_hz = 100
+position_noise_m = 0.002
+seed = 2
+)";
+
+const char* turbulent_campaign = R"(schema_version = 1
+scenario = "turbulent.toml"
+flights = 6
+seed = 11
+control_rate_hz = 500
+controllers = ["bb-fbsmc", "cb-fbsmc"]
+[[vary]]
+key = "vehicle.mass_kg"
+distribution = "uniform"
+min = -0.1
+max = 0.1
+apply = "relative"
+)";
+
+/// The campaign of `text` on turbulent_base, written to a directory of its own.
+Campaign turbulent(const std::string& text) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("bioquad_test_campaign_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "turbulent.toml") << turbulent_base;
+  std::string error;
+  std::optional<Campaign> c = parse_campaign(text, "t.toml", dir.string(), error);
+  std::filesystem::remove_all(dir);
+  EXPECT_TRUE(c) << error;
+  return c ? *c : Campaign{};
+}
+
+// Each flight flies its own turbulence and sensor errors: without its own seeds every flight of a campaign
+// on a turbulent base scenario flew the same turbulence field.
+TEST(Campaign, EveryRandomStreamOfTheBaseScenarioGetsAFlightSeed) {
+  const Campaign c = turbulent(turbulent_campaign);
+  const FlightSample a = sample_flight(c, 0), b = sample_flight(c, 1);
+  ASSERT_TRUE(a.wind_seed && a.imu_seed && a.position_sensor_seed);
+  ASSERT_TRUE(b.wind_seed && b.imu_seed && b.position_sensor_seed);
+  EXPECT_NE(*a.wind_seed, *b.wind_seed);
+  EXPECT_NE(*a.imu_seed, *b.imu_seed);
+  EXPECT_NE(*a.position_sensor_seed, *b.position_sensor_seed);
+  // a stream per kind: not one seed shared by all
+  EXPECT_NE(*a.wind_seed, *a.imu_seed);
+  EXPECT_NE(*a.imu_seed, *a.position_sensor_seed);
+  EXPECT_NE(*a.wind_seed, a.noise_seed >> 10);
+  // the same (master seed, flight): the same seeds; another master seed: others
+  const FlightSample again = sample_flight(c, 0);
+  EXPECT_EQ(again.wind_seed, a.wind_seed);
+  EXPECT_EQ(again.imu_seed, a.imu_seed);
+  EXPECT_EQ(again.position_sensor_seed, a.position_sensor_seed);
+  Campaign other = c;
+  other.seed = 12;
+  EXPECT_NE(sample_flight(other, 0).wind_seed, a.wind_seed);
+  // the flight's scenario flies them
+  std::string why;
+  const std::optional<Scenario> s = flight_scenario(c, a, 1, why);
+  ASSERT_TRUE(s) << why;
+  EXPECT_EQ(s->wind.seed, *a.wind_seed);
+  EXPECT_EQ(s->imu.seed, *a.imu_seed);
+  EXPECT_EQ(s->position_sensor.seed, *a.position_sensor_seed);
+  // its columns follow noise_seed, and the row holds the flight's values
+  const std::vector<std::string> cols = row_columns(c);
+  const auto at = std::find(cols.begin(), cols.end(), "noise_seed");
+  ASSERT_NE(at, cols.end());
+  EXPECT_EQ(std::vector<std::string>(at, at + 5),
+            (std::vector<std::string>{"noise_seed", "wind_seed", "imu_seed", "position_sensor_seed", "status"}));
+  const FlightRow r = fly_flight(c, a, 1);
+  EXPECT_EQ(r.status, "complete") << r.reason;
+  EXPECT_NE(r.csv.find("," + std::to_string(a.noise_seed) + "," + std::to_string(*a.wind_seed) + "," +
+                       std::to_string(*a.imu_seed) + "," + std::to_string(*a.position_sensor_seed) + ",complete,"),
+            std::string::npos)
+      << r.csv;
+  // the turbulence seed matters: the same flight with the base scenario's seed flies other numbers
+  Scenario base_seed = *s;
+  base_seed.wind.seed = c.scenario.wind.seed;
+  MetricsAccumulator m(metrics_config(base_seed));
+  ObserverList observers;
+  observers.add(m);
+  Simulator(base_seed).run(observers);
+  EXPECT_NE(m.result().rms_position_error_m, r.metrics.rms_position_error_m);
+  // the re-run command passes each one
+  const std::string cmd = rerun_command(c, a, 1);
+  EXPECT_NE(cmd.find(" --set wind.seed=" + std::to_string(*a.wind_seed) + " "), std::string::npos) << cmd;
+  EXPECT_NE(cmd.find(" --set imu.seed=" + std::to_string(*a.imu_seed) + " "), std::string::npos) << cmd;
+  EXPECT_NE(cmd.find(" --set position_sensor.seed=" + std::to_string(*a.position_sensor_seed)), std::string::npos)
+      << cmd;
+}
+
+TEST(Campaign, FlightSeedsDoNotDependOnThreadsOrShards) {
+  const Campaign c = turbulent(turbulent_campaign);
+  const std::vector<std::string> one = rows_of(c, 1, 0, 6);
+  EXPECT_EQ(rows_of(c, 2, 0, 6), one);
+  std::vector<std::string> split = rows_of(c, 2, 0, 2), rest = rows_of(c, 1, 2, 6);
+  split.insert(split.end(), rest.begin(), rest.end());
+  std::sort(split.begin(), split.end());
+  EXPECT_EQ(split, one);
+  // and not on the other controllers of the campaign or on the distributions: flight 3 alone, with another
+  // controller list and another [[vary]], has the same seeds
+  std::string text = turbulent_campaign;
+  text.replace(text.find("[\"bb-fbsmc\", \"cb-fbsmc\"]"), 24, "[\"cb-fbsmc\"]");
+  const Campaign fewer = turbulent(text + "[[vary]]\nkey = \"drag.body_drag_kgpm\"\ndistribution = \"uniform\"\n"
+                                          "min = 0\nmax = 0.01\n");
+  const FlightSample f = sample_flight(c, 3), g = sample_flight(fewer, 3);
+  EXPECT_EQ(f.noise_seed, g.noise_seed);
+  EXPECT_EQ(f.wind_seed, g.wind_seed);
+  EXPECT_EQ(f.imu_seed, g.imu_seed);
+  EXPECT_EQ(f.position_sensor_seed, g.position_sensor_seed);
+}
+
+TEST(Campaign, FlightSeedsUseTheir53BitsAndFitADouble) {
+  const Campaign c = turbulent(turbulent_campaign);
+  int high = 0;
+  const int n = 4000;
+  for (int i = 0; i < n; ++i) {
+    const FlightSample f = sample_flight(c, i);
+    for (const std::optional<std::uint64_t>& s : {f.wind_seed, f.imu_seed, f.position_sensor_seed}) {
+      ASSERT_TRUE(s);
+      EXPECT_LT(*s, std::uint64_t(1) << 53);
+      EXPECT_EQ(std::uint64_t(double(*s)), *s);  // --set reads a double
+    }
+    high += *f.wind_seed >> 52 == 1;
+  }
+  EXPECT_GT(high, n * 45 / 100);
+  EXPECT_LT(high, n * 55 / 100);
+}
+
+TEST(Campaign, ADistributedSeedIsKeptAndASectionNotThereGetsNoSeed) {
+  const Campaign c = turbulent(std::string(turbulent_campaign) +
+                               "[[vary]]\nkey = \"wind.seed\"\ndistribution = \"choice\"\nvalues = [3, 4]\n");
+  std::set<std::uint64_t> flown;
+  for (long long i = 0; i < 6; ++i) {
+    const FlightSample f = sample_flight(c, i);
+    EXPECT_FALSE(f.wind_seed);
+    EXPECT_TRUE(f.imu_seed && f.position_sensor_seed);
+    std::string why;
+    const std::optional<Scenario> s = flight_scenario(c, f, 0, why);
+    ASSERT_TRUE(s) << why;
+    EXPECT_EQ(double(s->wind.seed), f.values[1]);
+    flown.insert(s->wind.seed);
+    EXPECT_EQ(rerun_command(c, f, 0).find("--set wind.seed="), rerun_command(c, f, 0).rfind("--set wind.seed="));
+  }
+  EXPECT_EQ(flown, (std::set<std::uint64_t>{3, 4}));
+  std::vector<std::string> cols = row_columns(c);
+  EXPECT_EQ(std::count(cols.begin(), cols.end(), "wind_seed"), 0);
+  EXPECT_EQ(std::count(cols.begin(), cols.end(), "wind.seed"), 1);
+  EXPECT_EQ(std::count(cols.begin(), cols.end(), "imu_seed"), 1);
+  // no turbulence, no estimator (the disturbed helix): no derived seed, no column
+  const Campaign plain = parse(base_text);
+  const FlightSample f = sample_flight(plain, 0);
+  EXPECT_FALSE(f.wind_seed || f.imu_seed || f.position_sensor_seed);
+  cols = row_columns(plain);
+  const auto at = std::find(cols.begin(), cols.end(), "noise_seed");
+  ASSERT_NE(at, cols.end());
+  EXPECT_EQ(*(at + 1), "status");
+  EXPECT_EQ(rerun_command(plain, f, 0).find("--set wind.seed"), std::string::npos);
 }
 
 TEST(Campaign, SetScenarioValueTakesOnlyWholeNumbersForWholeKeys) {

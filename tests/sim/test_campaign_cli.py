@@ -569,6 +569,71 @@ class CampaignCli(unittest.TestCase):
         self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
         self.assertIn(": noise.seed: must be a whole number in [0, 2^63 - 1] (got 9223372036854775808)", r.stderr)
 
+    def test_flights_on_a_turbulent_base_rerun_alone_with_their_own_seeds(self):
+        # A base scenario with Dryden turbulence and the estimator on an IMU and a position sensor: every
+        # flight has its own wind, IMU and position sensor seeds (before, every flight flew the base
+        # scenario's turbulence field), in columns after noise_seed, and flies to its row alone from the
+        # printed command and from --scenario-out.
+        base = (SOURCE / "examples" / "scenarios" / "turbulence.toml").read_text()
+        self.assertIn("\n[wind]", base)
+        (self.dir / "turbulence.toml").write_text(base.replace("rate_hz = 10000", "rate_hz = 500"))
+        spec = self.dir / "t.toml"
+        spec.write_text('schema_version = 1\nscenario = "turbulence.toml"\nflights = 4\nseed = 3\nduration_s = 0.5\n'
+                        'control_rate_hz = 500\ncontrollers = ["bb-fbsmc", "cb-fbsmc"]\n[[vary]]\n'
+                        'key = "vehicle.mass_kg"\ndistribution = "uniform"\nmin = -0.1\nmax = 0.1\napply = "relative"\n')
+        self.campaign(spec, "--out", self.dir / "rows.csv", "--quiet")
+        rows = data_rows(self.dir / "rows.csv")
+        header = rows[0].split(",")
+        seeds = ["wind_seed", "imu_seed", "position_sensor_seed"]
+        at = header.index("noise_seed")
+        self.assertEqual(header[at:at + 5], ["noise_seed"] + seeds + ["status"])
+        table = [dict(zip(header, r.split(","))) for r in rows[1:]]
+        for col in seeds:
+            values = {r[col] for r in table if r["controller"] == "bb-fbsmc"}
+            self.assertEqual(len(values), 4, col)  # one per flight
+            for r in table:
+                self.assertLess(int(r[col]), 2**53, col)
+                # both controllers of a flight fly its seeds
+                self.assertEqual(r[col], next(o[col] for o in table if o["flight"] == r["flight"]), col)
+        metric_keys = header[header.index("samples") + 1:header.index("reason")]
+        flown_metrics = set()
+        for row in table[:3]:
+            flight, controller = row["flight"], row["controller"]
+            scenario = self.dir / f"flight{flight}_{controller}.toml"
+            cmd = self.campaign(spec, "--rerun", flight, "--controller", controller, "--scenario-out", scenario)
+            for col, key in zip(seeds, ("wind.seed", "imu.seed", "position_sensor.seed")):
+                self.assertIn(f" --set {key}={row[col]} ", cmd.stdout.replace("\n", " "))
+            sections = scenario.read_text().split("\n[")
+            for col, section in zip(seeds, ("wind]", "imu]", "position_sensor]")):
+                table_text = next(t for t in sections if t.startswith(section))
+                self.assertIn("\nseed = " + row[col] + "  #", table_text, col)
+            flown = {"file": run(SIM, "--scenario", scenario, "--quiet", "--summary", "-"),
+                     "command": subprocess.run(cmd.stdout.strip().replace("bioquad_sim", SIM, 1) +
+                                               " --quiet --summary -", shell=True, capture_output=True, text=True)}
+            for how, r in flown.items():
+                with self.subTest(flight=flight, controller=controller, how=how):
+                    self.assertEqual(r.returncode, 0, r.stderr)
+                    summary = json.loads(r.stdout)
+                    self.assertEqual(summary["status"], row["status"])
+                    self.assertEqual(summary["samples"], int(row["samples"]))
+                    self.assertEqual(summary["t_end_s"], float(row["t_end_s"]))
+                    for key in metric_keys:
+                        value = summary["metrics"][key]
+                        if value is None:
+                            self.assertEqual(row[key], "", key)
+                        else:
+                            self.assertEqual(float(row[key]), value, key)
+            flown_metrics.add(row["rms_position_error_m"])
+        self.assertEqual(len(flown_metrics), 3)
+        # The base scenario's seeds fly other numbers: the command without the derived seeds is not the row.
+        words = cmd.stdout.split()
+        drop = {i for i, w in enumerate(words) if w == "--set" and words[i + 1].split("=")[0].endswith(".seed")}
+        bare = [w for i, w in enumerate(words) if i not in drop and i - 1 not in drop]
+        self.assertEqual(len(bare), len(words) - 6)
+        r = run(SIM, *bare[1:], "--quiet", "--summary", "-")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertNotEqual(json.loads(r.stdout)["metrics"]["rms_position_error_m"], float(row["rms_position_error_m"]))
+
     def test_trajectories_of_failed_flights_and_progress_lines(self):
         # The start is 8 m off the helix: the largest error is 8 m plus a few micrometres that depend on the
         # sampled mass and the controller (measured: 8.0000001-8.0000094 m), so this bound fails some flights.

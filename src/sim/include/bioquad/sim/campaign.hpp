@@ -3,8 +3,9 @@
 /// Campaigns: thousands of randomized flights of one base scenario per controller (docs/campaign.md).
 /// A campaign file (TOML, schema-versioned) names a base scenario, the controllers, the number of flights,
 /// a master seed, distributions over numeric scenario keys and pass criteria. Flight i's sampled values and
-/// noise seed depend only on (master seed, i) through a counter-based generator (SplitMix64), so any flight
-/// can be re-run alone and any split of the flights over threads, shards or machines gives the same rows.
+/// seeds (sensor noise, turbulence, IMU, position sensor) depend only on (master seed, i) through a
+/// counter-based generator (SplitMix64), so any flight can be re-run alone and any split of the flights
+/// over threads, shards or machines gives the same rows.
 ///
 /// The library API is what `bioquad_campaign` (apps/) and the Python bindings call:
 ///   std::string error;
@@ -98,8 +99,8 @@ struct Campaign {
   std::vector<Variation> vary;
   std::vector<PassCriterion> pass;
   Trajectories trajectories = Trajectories::none;
-  /// 16 hex digits identifying the campaign (its file, the base scenario's text and the bioquad version):
-  /// shard files of different campaigns do not merge.
+  /// 16 hex digits identifying the campaign (its file, the base scenario's text, the bioquad version and
+  /// the derived seeds' columns, if any): shard files of different campaigns do not merge.
   std::string fingerprint;
 };
 
@@ -110,12 +111,18 @@ std::optional<Campaign> load_campaign_file(const std::string& path, std::string&
 std::optional<Campaign> parse_campaign(const std::string& text, const std::string& origin, const std::string& dir,
                                        std::string& error);
 
-/// Flight i's sampled values (one per element of every Variation, in order) and its noise seed (in
-/// [0, max_seed]: a scenario file holds it).
+/// Flight i's sampled values (one per element of every Variation, in order), its noise seed (in
+/// [0, max_seed]: a scenario file holds it) and the seeds of the base scenario's other random streams
+/// (docs/campaign.md, "Randomness"): each is set when the base scenario has that stream (wind: a turbulence
+/// severity; imu and position_sensor: the complementary estimator) and the campaign does not distribute its
+/// seed key, and lies in [0, 2^53 - 1] (bioquad_sim --set reads a double, exact for every such integer).
 struct FlightSample {
   long long flight = 0;
   std::vector<double> values;
   std::uint64_t noise_seed = 0;
+  std::optional<std::uint64_t> wind_seed;             ///< wind.seed (Dryden turbulence)
+  std::optional<std::uint64_t> imu_seed;              ///< imu.seed
+  std::optional<std::uint64_t> position_sensor_seed;  ///< position_sensor.seed
 };
 FlightSample sample_flight(const Campaign& c, long long flight);
 
@@ -150,7 +157,8 @@ struct FlightRow {
 std::string trajectory_path(const Campaign& c, const std::string& dir, long long flight, std::size_t ci);
 
 /// Column names, in order: flight, controller, every sampled element (its key path, vector elements as
-/// KEY[j]), noise_seed, status, pass, fault_cause, fault_t_s, t_end_s, every summary metric, reason.
+/// KEY[j]), noise_seed, the derived seeds the campaign has (wind_seed, imu_seed, position_sensor_seed, each
+/// only when FlightSample holds it), status, pass, fault_cause, fault_t_s, t_end_s, every summary metric, reason.
 std::vector<std::string> row_columns(const Campaign& c);
 /// The header of a rows file: metadata comments ("# key=value": bioquad_campaign version, campaign name,
 /// fingerprint, flights, controllers, shard) then the line of column names.
