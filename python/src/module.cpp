@@ -22,6 +22,8 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
@@ -100,6 +102,13 @@ nb::object get_key(const LoadedScenario& loaded, const std::string& path) {
   return nb::cast(values);
 }
 
+/// The shortest text that reads back to x (as the CLI prints numbers).
+std::string shortest(double x) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
+
 /// Sets a key and validates the scenario: a value validate() refuses is not kept, and the message is validate()'s.
 void set_key(LoadedScenario& loaded, const std::string& path, nb::handle value) {
   const sim::KeyInfo info = key_info(loaded.scenario, path);
@@ -109,6 +118,13 @@ void set_key(LoadedScenario& loaded, const std::string& path, nb::handle value) 
   if (values.size() != info.elements)
     throw ScenarioError(path + ": expected " + std::to_string(info.elements) + " numbers, got " +
                         std::to_string(values.size()));
+  // set_numeric() would truncate 33.2 to 33 (and make an out-of-range seed 0) without a word: refused, as
+  // bioquad_sim --set refuses it.
+  if (info.whole)
+    for (double v : values)
+      if (!(v == std::floor(v) && info.contains(v)))
+        throw ScenarioError(path + ": " + shortest(v) + " is not a whole number in [" + shortest(info.lo) + ", " +
+                            shortest(info.hi) + "]");
   Scenario changed = loaded.scenario;
   for (std::size_t i = 0; i < values.size(); ++i) sim::set_numeric(changed, path, i, values[i]);
   if (auto problem = sim::validate(changed)) throw ScenarioError(problem->what());

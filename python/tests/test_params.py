@@ -65,6 +65,20 @@ def test_scenario_keys_by_path(tmp_path):
     assert np.array_equal(bioquad.simulate(back, duration=0.2).data, b.data)
 
 
+@pytest.mark.parametrize("key, value", [("noise.seed", 33.2), ("noise.seed", -1), ("noise.seed", 1e300),
+                                        ("integrator.substeps", 2.5)])
+def test_a_whole_number_key_refuses_what_is_not_a_whole_number_in_its_range(key, value):
+    s = bioquad.load_scenario("disturbed")
+    s["noise.position_m"] = [0.001, 0.001, 0.001]  # a [noise] section, so that noise.seed exists
+    before = s[key]
+    with pytest.raises(bioquad.ScenarioError, match=rf"{key}: .* is not a whole number in \["):
+        s[key] = value
+    assert s[key] == before  # refused, not kept (the old code flew 33.2 as seed 33)
+    if key == "noise.seed":
+        s[key] = 2**53  # the largest seed a double holds exactly: kept exactly
+        assert s[key] == 2**53
+
+
 def test_the_tables_of_every_law_are_attributes():
     c = bioquad.preset("paper").controller
     assert list(c.px4_rate.k_p) == [0.15, 0.15, 0.2] and "[s/rad]" in bioquad.Px4RateParams.k_p.__doc__
