@@ -4,6 +4,8 @@
 /// state vector's layout and the right-hand side with the inputs held (zero-order hold) and the smooth
 /// disturbance terms and the wind evaluated at t. Private to src/sim.
 
+#include "smooth_disturbance.hpp"
+
 #include <bioquad/sim/scenario.hpp>
 
 namespace bioquad::sim {
@@ -20,6 +22,8 @@ class PlantModel {
         mixer_(RotorAllocation<double>::make(s.vehicle)),
         has_smooth_force_(!s.disturbance.force_W.sinusoids.empty() || !s.disturbance.force_W.gusts.empty()),
         has_smooth_torque_(!s.disturbance.torque_B.sinusoids.empty() || !s.disturbance.torque_B.gusts.empty()),
+        smooth_force_(s.disturbance.force_W),
+        smooth_torque_(s.disturbance.torque_B),
         wind_(s.wind, s.duration_s),
         has_drag_(s.drag.enabled()),
         held_only_(!has_smooth_force_ && !has_smooth_torque_ && !has_drag_) {}
@@ -35,6 +39,9 @@ class PlantModel {
   /// True when the force (torque) disturbance has a smooth term (a sinusoid or a gust).
   bool has_smooth_force() const noexcept { return has_smooth_force_; }
   bool has_smooth_torque() const noexcept { return has_smooth_torque_; }
+  /// The smooth terms at t: Disturbance::smooth_at, without the call where it is zero (SmoothDisturbance).
+  Vec3<double> smooth_force_at(double t) const noexcept { return smooth_force_.at(t); }
+  Vec3<double> smooth_torque_at(double t) const noexcept { return smooth_torque_.at(t); }
 
   /// The inputs held over the next segment: the rotor command (within the plant's limits; with motor
   /// lag, what the rotor states follow) and the disturbances' constant and step parts.
@@ -88,8 +95,8 @@ class PlantModel {
       return;
     }
     PlantInput<double> u = input_;
-    if (has_smooth_force_) u.dv_W += scenario_.disturbance.force_W.smooth_at(t);
-    if (has_smooth_torque_) u.M_d_B += scenario_.disturbance.torque_B.smooth_at(t);
+    if (has_smooth_force_) u.dv_W += smooth_force_.at(t);
+    if (has_smooth_torque_) u.M_d_B += smooth_torque_.at(t);
     if constexpr (Lag) {
       const Eigen::Map<const Vec4<double>> w(y + plant_size);
       Eigen::Map<Vec4<double>> dw(ydot + plant_size);
@@ -112,6 +119,7 @@ class PlantModel {
   PlantInput<double> input_;
   Wrench<double> held_wrench_;  ///< mixer_.wrench(input_.rotor_speed_radps), set by hold()
   bool has_smooth_force_, has_smooth_torque_;
+  SmoothDisturbance smooth_force_, smooth_torque_;
   WindField wind_;
   bool has_drag_;
   bool held_only_;  ///< no smooth disturbance term and no drag: the right-hand side is derivative() alone

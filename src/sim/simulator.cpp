@@ -157,12 +157,10 @@ struct Simulator::Impl {
   /// so the log shows what the plant is given (seek_held(t) first). The smooth part only where there is
   /// one (its zero sum, added, changes nothing).
   Vec3<double> force_at_sample(double t) const noexcept {
-    const Disturbance& d = scenario.disturbance.force_W;
-    return force_held.held() + (model.has_smooth_force() ? d.smooth_at(t) : Vec3<double>::Zero());
+    return force_held.held() + (model.has_smooth_force() ? model.smooth_force_at(t) : Vec3<double>::Zero());
   }
   Vec3<double> torque_at_sample(double t) const noexcept {
-    const Disturbance& d = scenario.disturbance.torque_B;
-    return torque_held.held() + (model.has_smooth_torque() ? d.smooth_at(t) : Vec3<double>::Zero());
+    return torque_held.held() + (model.has_smooth_torque() ? model.smooth_torque_at(t) : Vec3<double>::Zero());
   }
 
   /// One control period [t0, t1) with the rotor command held (already within the plant's own limits:

@@ -1,10 +1,12 @@
 // The simulator's fast paths against the general code they stand in for, bit for bit: the held
-// disturbance's cursor (held_disturbance.hpp) against Disturbance::held_at and next_breakpoint_after, and
-// the plant model's held-input right-hand side against the general one (plant_model.hpp).
+// disturbance's cursor (held_disturbance.hpp) against Disturbance::held_at and next_breakpoint_after, the
+// smooth part's gust window (smooth_disturbance.hpp) against Disturbance::smooth_at, and the plant model's
+// held-input right-hand side against the general one (plant_model.hpp).
 #include <gtest/gtest.h>
 
 #include "../../src/sim/held_disturbance.hpp"
 #include "../../src/sim/plant_model.hpp"
+#include "../../src/sim/smooth_disturbance.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -80,6 +82,63 @@ TEST(HeldDisturbance, StepsOutOfOrderAreScannedAsHeldAtScansThem) {
   none.constant = Vec3<double>(-0.0, 1, 0);
   HeldDisturbance held_none(none);
   for (double ti : {0.0, 1.0, 1e9}) expect_same(none, held_none, ti);
+}
+
+void expect_same_smooth(const Disturbance& d, const SmoothDisturbance& smooth, double t) {
+  const Vec3<double> expected = d.smooth_at(t), got = smooth.at(t);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_TRUE(same_bits(expected[i], got[i])) << "t = " << t << ", axis " << i << ": " << expected[i] << " vs " << got[i];
+}
+
+TEST(SmoothDisturbance, GustWindowIsSmoothAtBitForBit) {
+  // GIVEN seeded sets of one to three gusts (peaks of either sign and negative zeros, starts and
+  // durations far apart in scale) and the times around every start and end
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  for (int set = 0; set < 60; ++set) {
+    Disturbance d;
+    const int n = 1 + set % 3;
+    for (int i = 0; i < n; ++i) {
+      const double scale = set % 4 == 3 ? 1e6 : 10;
+      d.gusts.push_back({scale * (1 + u(rng)), (set % 5 == 4 ? 1e-9 : 1) * (1.5 + u(rng)),
+                         Vec3<double>(u(rng), set % 2 ? -0.0 : u(rng), 0.0)});
+    }
+    const SmoothDisturbance smooth(d);
+    std::vector<double> times = {nan, inf, -inf, 0.0, -0.0};
+    for (const DisturbanceGust& g : d.gusts)
+      for (double edge : {g.t_s, g.t_s + g.duration_s, g.t_s + 2 * g.duration_s})
+        for (double t = edge, k = 0; k < 4; ++k, t = std::nextafter(t, inf)) {
+          times.push_back(t);
+          times.push_back(std::nextafter(edge, -inf) - k * (edge - std::nextafter(edge, -inf)));
+        }
+    for (int k = 0; k < 200; ++k) times.push_back(25 * (1 + u(rng)));
+    // WHEN the window's answer is taken at each THEN it is smooth_at's, zero or not
+    for (double t : times) expect_same_smooth(d, smooth, t);
+  }
+  // AND inside a gust the value is not zero (the window does not just answer zero everywhere)
+  Disturbance one;
+  one.gusts.push_back({1.0, 2.0, Vec3<double>(1, 0, 0)});
+  const SmoothDisturbance smooth_one(one);
+  EXPECT_GT(smooth_one.at(2.0).x(), 0.99);
+  expect_same_smooth(one, smooth_one, 2.0);
+}
+
+TEST(SmoothDisturbance, SinusoidsAndUnusualGustsAlwaysCallSmoothAt) {
+  // GIVEN a sinusoid (non-zero at every t, NaN at an infinite t), a gust of zero or NaN duration, a gust
+  // with an infinite peak, and no term at all
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  std::vector<Disturbance> cases(5);
+  cases[0].sinusoids.push_back({Vec3<double>(1, 2, 3), 0.5, 0.1});
+  cases[0].gusts.push_back({1.0, 1.0, Vec3<double>(1, 1, 1)});
+  cases[1].gusts.push_back({1.0, 0.0, Vec3<double>(1, 1, 1)});
+  cases[2].gusts.push_back({1.0, nan, Vec3<double>(1, 1, 1)});
+  cases[3].gusts.push_back({1.0, 1.0, Vec3<double>(inf, 1, 1)});
+  for (const Disturbance& d : cases) {
+    const SmoothDisturbance smooth(d);
+    // WHEN they are taken at ordinary and non-finite times THEN each is smooth_at's answer
+    for (double t : {nan, inf, -inf, -1.0, 0.0, 0.5, 1.0, 1.5, 2.0, 3.0, 1e9}) expect_same_smooth(d, smooth, t);
+  }
 }
 
 TEST(PlantModelFastPath, HeldInputsGiveTheGeneralRightHandSideBitForBit) {
