@@ -196,7 +196,7 @@ struct Simulator::Impl {
   /// At k = 0 no command has been held yet, so the IMU reads the vehicle at rest.
   bool measure(ControllerView& view, long long k, double t, const PlantState<double>& x, PlantState<double>& out) {
     if (!view.onboard) {
-      out = view.noise.measure(x);
+      view.noise.measure(x, out);
       return true;
     }
     const Vec3<double> f_B = k == 0 ? view.onboard->resting_specific_force_B(x) : specific_force_B(t);

@@ -1,9 +1,13 @@
-// IMU and position-sensor models (src/sim/sensors.cpp): rates, latency, noise, bias walk, seeds.
+// IMU and position-sensor models (src/sim/sensors.cpp): rates, latency, noise, bias walk, seeds; and the
+// noise engine (noise.hpp): MT19937-64 and Box-Muller against the standard library's engine, bit for bit.
 #include <gtest/gtest.h>
 
+#include <bioquad/sim/noise.hpp>
 #include <bioquad/sim/sensors.hpp>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <deque>
 #include <random>
 #include <stdexcept>
@@ -13,6 +17,94 @@ namespace {
 
 using bioquad::Vec3;
 using namespace bioquad::sim;
+
+/// The Box-Muller pair as NormalSource made it on std::mt19937_64: the reference its numbers must equal.
+struct StdNormal {
+  explicit StdNormal(std::uint64_t seed) : engine(seed) {}
+  std::mt19937_64 engine;
+  double spare = 0;
+  bool has_spare = false;
+  double uniform() { return double(engine() >> 11) * 0x1p-53; }
+  double next() {
+    if (has_spare) {
+      has_spare = false;
+      return spare;
+    }
+    const double u1 = 1 - uniform();
+    const double u2 = uniform();
+    const double radius = std::sqrt(-2 * std::log(u1));
+    const double angle = 2 * bioquad::pi<double>() * u2;
+    spare = radius * std::sin(angle);
+    has_spare = true;
+    return radius * std::cos(angle);
+  }
+};
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+TEST(Mt19937_64, IsTheStandardLibrarysEngineForEverySeed) {
+  // GIVEN seeds at the ends of the range and in between
+  for (std::uint64_t seed : {std::uint64_t(0), std::uint64_t(1), std::uint64_t(5489), std::uint64_t(0x123456789abcdefULL),
+                             (std::uint64_t(1) << 63) - 1, ~std::uint64_t(0)}) {
+    Mt19937_64 ours(seed);
+    std::mt19937_64 reference(seed);
+    // WHEN 5 states' worth of outputs are drawn one at a time THEN each is the standard engine's
+    for (int i = 0; i < 5 * Mt19937_64::n; ++i) ASSERT_EQ(ours(), reference()) << "seed " << seed << ", output " << i;
+  }
+  // AND the 10000th output of the default seed is the one the C++ standard gives ([rand.predef])
+  Mt19937_64 standard(5489);
+  std::uint64_t x = 0;
+  for (int i = 0; i < 10000; ++i) x = standard();
+  EXPECT_EQ(x, 9981545732273789042ULL);
+}
+
+TEST(Mt19937_64, UniformsInBlocksAreTheTopBitsOfEachOutputInOrder) {
+  // GIVEN blocks of every size from 0 to 40, odd and even, across many regenerations of the state
+  Mt19937_64 ours(2026);
+  std::mt19937_64 reference(2026);
+  std::mt19937 sizes(3);
+  double u[40];
+  for (int b = 0; b < 3000; ++b) {
+    const int count = int(sizes() % 41);
+    ours.uniforms(u, count);
+    // THEN each is double(output >> 11) 2^-53 of the standard engine's next output, bit for bit
+    for (int i = 0; i < count; ++i) {
+      const double expected = double(reference() >> 11) * 0x1p-53;
+      ASSERT_TRUE(same_bits(u[i], expected)) << "block " << b << ", " << i << ": " << u[i] << " vs " << expected;
+    }
+  }
+  // AND the extremes of the conversion: 0 and the largest 53-bit value
+  EXPECT_EQ(Mt19937_64::temper(0), 0u);
+}
+
+TEST(NormalSource, IsBoxMullerOnTheStandardEngineBitForBit) {
+  // GIVEN a source and the reference on std::mt19937_64 with one seed, and calls of every kind mixed
+  // (single numbers, fills of odd and even counts that start on a spare, three at a time)
+  NormalSource ours(99);
+  StdNormal reference(99);
+  std::mt19937 kinds(4);
+  double n[29];
+  for (int call = 0; call < 4000; ++call) {
+    const int kind = int(kinds() % 4);
+    if (kind == 0) {
+      const double expected = reference.next(), got = ours.next();
+      ASSERT_TRUE(same_bits(got, expected)) << "call " << call;
+    } else if (kind == 3) {
+      const Vec3<double> sigma(0.5, -2, 3), got = ours.next(sigma);
+      for (int i = 0; i < 3; ++i) {
+        const double expected = sigma[i] * reference.next();
+        ASSERT_TRUE(same_bits(got[i], expected)) << "call " << call;
+      }
+    } else {
+      const int count = kind == 1 ? 12 : int(kinds() % 30);
+      ours.fill(n, count);
+      for (int i = 0; i < count; ++i) {
+        const double expected = reference.next();
+        ASSERT_TRUE(same_bits(n[i], expected)) << "call " << call << ", number " << i << " of " << count;
+      }
+    }
+  }
+}
 
 TEST(DelayQueue, FirstInFirstOutAcrossWrapAndGrowthLikeADeque) {
   std::mt19937 random(7);

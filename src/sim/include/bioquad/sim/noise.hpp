@@ -1,15 +1,45 @@
 #pragma once
 /// @file noise.hpp
-/// Seeded standard normal numbers, the same on every platform: std::mt19937_64's output is fixed by the
-/// C++ standard, and the Gaussian is made here by Box-Muller (std::normal_distribution's algorithm is
-/// left to each standard library, so its numbers differ between them).
+/// Seeded standard normal numbers, the same on every platform: the engine is MT19937-64, whose output the
+/// C++ standard fixes (std::mt19937_64; Mt19937_64 below gives the same numbers, faster), and the Gaussian
+/// is made here by Box-Muller (std::normal_distribution's algorithm is left to each standard library, so
+/// its numbers differ between them).
 
 #include <bioquad/types.hpp>
 
 #include <cstdint>
-#include <random>
 
 namespace bioquad::sim {
+
+/// The 64-bit Mersenne Twister of [rand.predef] (std::mt19937_64: w = 64, n = 312, m = 156, r = 31, its
+/// seeding by one integer and its tempering): the numbers std::mt19937_64 gives for the same seed, in the
+/// same order (test_sensors checks them against the standard library's). It differs in cost only: the state
+/// is regenerated two words at a time and uniforms() tempers a block of outputs at once (SSE2 on x86-64).
+class Mt19937_64 {
+ public:
+  static constexpr int n = 312, m = 156;
+  explicit Mt19937_64(std::uint64_t seed) noexcept;
+  /// The next output.
+  std::uint64_t operator()() noexcept {
+    if (next_ >= n) regenerate();
+    return temper(x_[next_++]);
+  }
+  /// The next `count` outputs as uniforms on [0, 1), each double(output >> 11) * 2^-53 (the top 53 bits).
+  void uniforms(double* out, int count) noexcept;
+
+  static constexpr std::uint64_t temper(std::uint64_t z) noexcept {
+    z ^= (z >> 29) & 0x5555555555555555ULL;
+    z ^= (z << 17) & 0x71d67fffeda60000ULL;
+    z ^= (z << 37) & 0xfff7eee000000000ULL;
+    return z ^ (z >> 43);
+  }
+
+ private:
+  void regenerate() noexcept;
+
+  std::uint64_t x_[n];
+  int next_ = n;  ///< index of the next word of x_ to temper; n: regenerate first
+};
 
 class NormalSource {
  public:
@@ -41,7 +71,7 @@ class NormalSource {
   /// One Box-Muller pair from two fresh uniforms: the cosine branch, then the sine branch.
   void pair(double& first, double& second) noexcept;
 
-  std::mt19937_64 engine_;
+  Mt19937_64 engine_;
   double spare_ = 0;
   bool has_spare_ = false;
 };
