@@ -372,9 +372,12 @@ FlightRow fly_flight(const Campaign& c, const FlightSample& f, std::size_t ci, S
   } else {
     MetricsAccumulator metrics(metrics_config(*s));
     ObserverList observers;
-    observers.add(metrics);
-    if (extra != nullptr) observers.add(*extra);
-    r.result = Simulator(*s).run(observers);
+    if (extra != nullptr) {
+      observers.add(metrics);
+      observers.add(*extra);
+    }
+    // The metrics alone are given every sample directly, without the list's loop and second call.
+    r.result = Simulator(*s).run(extra != nullptr ? static_cast<SampleObserver&>(observers) : metrics);
     const RunResult& result = r.result;
     r.metrics = metrics.result();
     r.samples = r.metrics.samples;

@@ -55,8 +55,14 @@ template <int N> class RungeKutta final : public Integrator {
   bool rk4(double t0, double t1, SolverStats& stats) noexcept {
     const double span = t1 - t0;
     // The tolerance keeps a full period (t1 - t0 = 1/rate up to rounding) at exactly `substeps` steps.
-    const long long steps = std::max(1LL, (long long)std::ceil(span / substep_s_ * (1 - 1e-9)));
-    const double h = span / double(steps);
+    // Both follow from span alone: the last segment's are kept, and most segments have its span.
+    if (!(span == last_span_)) {
+      last_span_ = span;
+      last_steps_ = std::max(1LL, (long long)std::ceil(span / substep_s_ * (1 - 1e-9)));
+      last_h_ = span / double(last_steps_);
+    }
+    const long long steps = last_steps_;
+    const double h = last_h_;
     Vec k1, k2, k3, k4;
     for (long long i = 0; i < steps; ++i) {
       const double t = i == 0 ? t0 : t0 + double(i) * h;
@@ -153,6 +159,9 @@ template <int N> class RungeKutta final : public Integrator {
   const double substep_s_;  ///< rk4: the longest step, one control period / substeps
   const double rtol_, atol_;
   double h_next_s_ = 0;  ///< dopri5: the step proposed by the previous segment; 0 at the start
+  /// rk4: the span of the last segment and its number of steps and step (NaN: none yet)
+  double last_span_ = std::numeric_limits<double>::quiet_NaN(), last_h_ = 0;
+  long long last_steps_ = 1;
   Vec y_;
 };
 

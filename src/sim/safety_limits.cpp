@@ -22,8 +22,7 @@ std::optional<LimitBreach> check_state_limits(const SafetyLimits& l, const Plant
   return std::nullopt;
 }
 
-std::optional<LimitBreach> SaturationTimer::update(double t, const CascadeOutput<double>& u) {
-  if (!limit_s_) return std::nullopt;
+std::optional<LimitBreach> SaturationTimer::update_limited(double t, const CascadeOutput<double>& u) {
   if (!rotors_at_limits(u.mixer, min_radps_, max_radps_, rotor_limit_tolerance_radps)) {
     running_ = false;
     return std::nullopt;

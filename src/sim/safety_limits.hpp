@@ -31,9 +31,14 @@ class SaturationTimer {
         period_s_(1.0 / s.control_rate_hz) {}
   /// The commands of sample t, held over [t, t + period): a breach when, by the end of that period, the
   /// rotors will have been saturated longer than the limit.
-  std::optional<LimitBreach> update(double t, const CascadeOutput<double>& u);
+  std::optional<LimitBreach> update(double t, const CascadeOutput<double>& u) {
+    if (!limit_s_) return std::nullopt;  // no limit: nothing to time (inline: the common case)
+    return update_limited(t, u);
+  }
 
  private:
+  std::optional<LimitBreach> update_limited(double t, const CascadeOutput<double>& u);
+
   std::optional<double> limit_s_;
   double min_radps_, max_radps_, period_s_;
   bool running_ = false;

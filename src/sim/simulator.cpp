@@ -102,6 +102,7 @@ struct Simulator::Impl {
   HeldDisturbance force_held, torque_held;  ///< the disturbances' held parts, stepped forward with the loop
   const double merge_floor_s;               ///< merge_tolerance_s's floor, 1e-9 control periods
   const bool has_state_limits;              ///< an altitude or tilt limit: check_state_limits has work
+  const bool small_euler_margin;            ///< no euler_margin_rad or one below 0.5 (attitude_singular)
   IntegratorFailure why;                    ///< set by the integrator when a segment fails
 
   Impl(const Scenario& s, Restart restart)
@@ -112,7 +113,8 @@ struct Simulator::Impl {
         torque_held(scenario.disturbance.torque_B),
         merge_floor_s(1e-9 / scenario.control_rate_hz),
         has_state_limits(scenario.limits.altitude_min_m || scenario.limits.altitude_max_m ||
-                         scenario.limits.tilt_max_rad) {}
+                         scenario.limits.tilt_max_rad),
+        small_euler_margin(!scenario.limits.euler_margin_rad || *scenario.limits.euler_margin_rad < 0.5) {}
 
   PlantState<double> state() const noexcept { return PlantModel::plant_state(integrator->state()); }
   Vec4<double> rotor_speeds() const noexcept { return model.rotor_speeds(integrator->state()); }
@@ -126,7 +128,9 @@ struct Simulator::Impl {
     const Eigen::Map<const PlantModel::Packed> x(y);
     if (!((x.array() - x.array()).sum() == 0) || !all_finite(rotor_speeds()))
       return fail(r, Fault::non_finite_state, t1, "the state is not finite");
-    if (attitude_singular(scenario.limits, y[7]))  // theta: PlantState::Packed order
+    // theta: PlantState::Packed order. attitude_singular's own test for |theta| <= 1 first, without the call
+    const double theta = y[7];
+    if (!(theta * theta <= 1 && small_euler_margin) && attitude_singular(scenario.limits, theta))
       return fail(r, Fault::euler_singularity, t1, "the pitch angle reached the Euler-angle singularity");
     return true;
   }
@@ -163,16 +167,22 @@ struct Simulator::Impl {
     return torque_held.held() + (model.has_smooth_torque() ? model.smooth_torque_at(t) : Vec3<double>::Zero());
   }
 
+  /// WindField::at(t), without the call in still air (where it is zero).
+  Vec3<double> wind_at_sample(double t) const noexcept {
+    return model.wind().still() ? Vec3<double>::Zero() : model.wind().at(t);
+  }
+
   /// One control period [t0, t1) with the rotor command held (already within the plant's own limits:
   /// within_plant_limits), split at every disturbance step inside it. A segment from boundary t ends at
   /// the first breakpoint (of either disturbance, or with drag a grid point of the wind, where its slope
   /// changes) later than t + merge_tolerance_s(t), or at t1 when that breakpoint is not earlier than
   /// t1 - merge_tolerance_s(t1) (it is then merged into the sample at t1 and starts the next period).
   /// So every segment is longer than the merge tolerance and no step is lost or applied twice.
+  /// The held parts must have been moved to t0 already (seek_held(t0): the sample at t0 does it).
   bool integrate_period(double t0, double t1, const Vec4<double>& command, RunResult& r) {
     const double merged_into_t1 = t1 - merge_tolerance_s(t1);
     for (double t = t0; t < t1;) {
-      seek_held(t);
+      if (t != t0) seek_held(t);  // at t0 the sample has sought it: the same cursor again
       double b = std::min(force_held.next_breakpoint(), torque_held.next_breakpoint());
       if (model.has_drag()) b = std::min(b, model.wind().next_knot_after(t + merge_tolerance_s(t)));
       const double t_next = b < merged_into_t1 ? b : t1;
@@ -243,7 +253,7 @@ struct Simulator::Impl {
         break;
       }
       seek_held(t);
-      const Vec3<double> dv = force_at_sample(t), dtau = torque_at_sample(t), wind = model.wind().at(t);
+      const Vec3<double> dv = force_at_sample(t), dtau = torque_at_sample(t), wind = wind_at_sample(t);
       const Vec4<double> command = within_plant_limits(controller.output().mixer.rotor_speed_radps);
       const Vec4<double> rotors = scenario.motor ? rotor_speeds() : command;
       r.t_end_s = t;
@@ -283,7 +293,7 @@ struct Simulator::Impl {
     seek_held(t);
     s.dv_W = force_at_sample(t);
     s.dtau_B = torque_at_sample(t);
-    s.wind_W = model.wind().at(t);
+    s.wind_W = wind_at_sample(t);
     s.rotor_speed_radps = rotor_speeds();  // motor lag: its states; else the command held up to t_k
     s.result.t_end_s = t;
     if (!measure(st.view, k, t, s.state, s.measured)) {
