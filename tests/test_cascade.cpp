@@ -117,6 +117,140 @@ TYPED_TEST(CascadeTest, PairControllerIsBitForBitTheRunTimeControllerOfItsPair) 
   EXPECT_LT(sizeof(PairState<S>), sizeof(CascadeState<S>));
 }
 
+// [P]'s single-rate cascade written out with each law's own checks, as detail::cascade_step_paper() was before
+// it checked every law's values together: each law on a copy of its state, all committed if every law and the
+// rotor speeds are accepted.
+template <typename S> struct WrittenOutCascade {
+  PositionState<S> ps;
+  AngleState<S> as;
+  RateState<S> rs;
+  CascadeOutput<S> out;
+  StepResult step(ControllerKind kind, const ControllerParams<S>& prm, const RotorAllocation<S>& mixer,
+                  const ReferenceSample<S>& ref, const PlantState<S>& x, S h) {
+    if (!valid_dt(h)) return StepResult::invalid_dt;
+    if (!all_finite(x.pack()) || !ref.finite()) return StepResult::invalid_input;
+    PositionState<S> p = ps;
+    AngleState<S> a = as;
+    RateState<S> r = rs;
+    CascadeOutput<S> o;
+    StepResult res = position_step(kind.position, prm.position, prm.model, p, ref, x.p_W, x.v_W, h, o.position);
+    if (res != StepResult::ok) return res;
+    o.w_c_B = angle_step(prm.angle, a, o.position.target.euler_c, x.euler, h);
+    res = rate_step(kind.rate, prm.rate, prm.model, r, o.w_c_B, x.w_B, h, o.rate);
+    if (res != StepResult::ok) return res;
+    o.command = {o.position.target.thrust_N, o.rate.tau_B};
+    o.mixer = mix(mixer, o.command);
+    if (!all_finite(o.mixer.rotor_speed_radps)) return StepResult::invalid_input;
+    o.position_ran = o.attitude_ran = true;
+    ps = p;
+    as = a;
+    rs = r;
+    out = o;
+    return StepResult::ok;
+  }
+};
+
+template <typename S> bool same_output_bits(const CascadeOutput<S>& a, const CascadeOutput<S>& b) {
+  const auto same = [](const auto& u, const auto& v) { return std::memcmp(u.data(), v.data(), sizeof(S) * u.size()) == 0; };
+  const auto same_s = [](S u, S v) { return std::memcmp(&u, &v, sizeof(S)) == 0; };
+  const PositionOutput<S>& p = a.position;
+  const PositionOutput<S>& q = b.position;
+  const RateOutput<S>& r = a.rate;
+  const RateOutput<S>& t = b.rate;
+  return same(p.e_P, q.e_P) && same(p.v_c_W, q.v_c_W) && same(p.e_V, q.e_V) && same(p.a_c_W, q.a_c_W) &&
+         same(p.E_P, q.E_P) && same(p.E_V, q.E_V) && same(p.target.euler_c, q.target.euler_c) &&
+         same_s(p.target.thrust_N, q.target.thrust_N) && p.target.tilt_limited == q.target.tilt_limited &&
+         same(a.attitude_c_R, b.attitude_c_R) && same(a.thrust_vector_W, b.thrust_vector_W) &&
+         same(a.d_hat_W, b.d_hat_W) && same(a.w_c_B, b.w_c_B) && same(r.w_c_B, t.w_c_B) &&
+         same(r.e_Omega, t.e_Omega) && same(r.S, t.S) && same(r.u_q, t.u_q) && same(r.reaching_term, t.reaching_term) &&
+         same(r.E_S, t.E_S) && same(r.tau_B, t.tau_B) && same_s(a.command.thrust_N, b.command.thrust_N) &&
+         same(a.command.tau_B, b.command.tau_B) && same(a.mixer.rotor_speed_radps, b.mixer.rotor_speed_radps) &&
+         same_s(a.mixer.achieved.thrust_N, b.mixer.achieved.thrust_N) &&
+         same(a.mixer.achieved.tau_B, b.mixer.achieved.tau_B) && a.mixer.saturation.yaw == b.mixer.saturation.yaw &&
+         a.mixer.saturation.thrust == b.mixer.saturation.thrust &&
+         a.mixer.saturation.roll_pitch == b.mixer.saturation.roll_pitch && a.position_ran == b.position_ran &&
+         a.attitude_ran == b.attitude_ran;
+}
+
+template <typename S> bool same_state_bits(const PairState<S>& a, const WrittenOutCascade<S>& b) {
+  const auto same = [](const auto& u, const auto& v) { return std::memcmp(u.data(), v.data(), sizeof(S) * u.size()) == 0; };
+  return same(a.position.position_filter.E, b.ps.position_filter.E) &&
+         same(a.position.velocity_filter.E, b.ps.velocity_filter.E) && same(a.angle.euler_c_prev, b.as.euler_c_prev) &&
+         a.angle.primed == b.as.primed && same(a.rate.e_prev, b.rs.e_prev) && same(a.rate.w_c_prev, b.rs.w_c_prev) &&
+         same(a.rate.e_integral, b.rs.e_integral) && same(a.rate.sliding_filter.E, b.rs.sliding_filter.E);
+}
+
+template <typename S, PositionLaw P, RateLaw R> void expect_rejections_of_the_written_out_cascade(const char* name) {
+  const Preset<S> preset = paper_preset<S>();
+  const RotorAllocation<S> mixer = RotorAllocation<S>::make(preset.controller.model);
+  const Helix<S> helix;
+  const S h = S(1) / preset.control_rate_hz;
+  PairController<S, P, R> fixed(preset.controller);
+  Controller<S> any(PairController<S, P, R>::kind(), preset.controller);
+  WrittenOutCascade<S> written;
+  PlantState<S> x;
+  x.p_W = {S(0), S(0), S(-8)};
+  x.euler = {S(0.01), S(-0.02), S(0.03)};
+  x.w_B = {S(0.1), S(-0.2), S(0.05)};
+  // finite inputs whose intermediate values overflow in some law (each rejected by that law's own checks),
+  // and large ones that do not; every one of them against a cascade that has run for a while
+  const S top = std::numeric_limits<S>::max(), big = top / S(4);
+  int rejected = 0;
+  for (int k = 0; k < 60; ++k) {
+    ReferenceSample<S> ref = helix.sample(S(k) * h);
+    PlantState<S> m = x;
+    switch (k % 15) {
+      case 3: ref.p_W.x() = top; m.p_W.x() = -top; break;  // e_P
+      case 4: m.v_W.y() = top; ref.v_W.y() = -top; break;  // e_V
+      case 5: ref.a_W.z() = big; break;                    // a_c, thrust
+      case 6: m.euler.x() = big; break;                    // the angle loop's rate command w_c
+      case 7: m.euler.y() = -big; break;
+      case 8: m.euler.z() = big; ref.psi = -big; break;    // yaw errors (wrapped: accepted)
+      case 9: m.w_B.z() = big; break;                      // the rate law's gyroscopic term
+      case 10: m.w_B.x() = -big; m.w_B.y() = big; break;
+      case 11: ref.psi = S(1e4); m.euler = {S(1), S(-1.2), S(3e3)}; m.w_B = {S(50), S(-40), S(30)}; break;  // accepted
+      case 12: ref.p_W = {S(1e3), S(-1e3), S(1e3)}; break;
+      default: break;
+    }
+    const CascadeOutput<S> fixed_before = fixed.output();
+    const PairState<S> state_before = fixed.state();
+    const StepResult expected = written.step(PairController<S, P, R>::kind(), preset.controller, mixer, ref, m, h);
+    // THEN the cascade accepts and rejects the same steps as its laws do one by one
+    ASSERT_EQ(fixed.update(ref, m, h), expected) << name << " step " << k;
+    ASSERT_EQ(any.update(ref, m, h), expected) << name << " step " << k;
+    if (expected == StepResult::ok) {
+      // AND an accepted step has the same outputs and states, bit for bit
+      ASSERT_TRUE(same_output_bits(fixed.output(), written.out)) << name << " step " << k;
+      ASSERT_TRUE(same_output_bits(any.output(), written.out)) << name << " step " << k;
+      ASSERT_TRUE(same_state_bits(fixed.state(), written)) << name << " step " << k;
+    } else {
+      // AND a rejected one leaves the output and the state as they were
+      ++rejected;
+      ASSERT_TRUE(same_output_bits(fixed.output(), fixed_before)) << name << " step " << k;
+      ASSERT_TRUE(same_state_bits(fixed.state(), written)) << name << " step " << k;
+      ASSERT_TRUE(same_state_bits(state_before, written)) << name << " step " << k;
+    }
+    if (k % 15 == 0) x.p_W.x() += S(0.01);
+  }
+  EXPECT_EQ(rejected, 4 * 7) << name;  // the overflowing inputs (cases 3-7, 9, 10, four rounds each)
+}
+
+TYPED_TEST(CascadeTest, PsPairsRejectExactlyTheStepsTheirLawsRejectAndTouchNothingThen) {
+  using S = TypeParam;
+  // GIVEN each of [P]'s pairs as PairController and Controller<S>, and the cascade written out with each
+  // law's own checks, fed finite inputs whose intermediate values overflow (and some large ones that do not)
+  using PL = PositionLaw;
+  using RL = RateLaw;
+  expect_rejections_of_the_written_out_cascade<S, PL::conventional_backstepping, RL::sliding_mode_sign>("cb-smc");
+  expect_rejections_of_the_written_out_cascade<S, PL::conventional_backstepping, RL::sliding_mode_saturation>("cb-sat");
+  expect_rejections_of_the_written_out_cascade<S, PL::conventional_backstepping, RL::bio_sliding_mode>("cb-bsmc");
+  expect_rejections_of_the_written_out_cascade<S, PL::bio_backstepping, RL::sliding_mode_sign>("bb-smc");
+  expect_rejections_of_the_written_out_cascade<S, PL::bio_backstepping, RL::sliding_mode_saturation>("bb-sat");
+  expect_rejections_of_the_written_out_cascade<S, PL::bio_backstepping, RL::bio_sliding_mode>("bb-bsmc");
+  expect_rejections_of_the_written_out_cascade<S, PL::conventional_backstepping, RL::bio_sliding_mode_firmware>("cb-fbsmc");
+  expect_rejections_of_the_written_out_cascade<S, PL::bio_backstepping, RL::bio_sliding_mode_firmware>("bb-fbsmc");
+}
+
 TYPED_TEST(CascadeTest, PositionAndAttitudeLoopsRunEveryNthStepWithTheirOwnPeriod) {
   using S = TypeParam;
   // GIVEN bb-fbsmc at 1 kHz with the position loop at 250 Hz (divisor 4) and the angle loop at 500 Hz (2)

@@ -180,6 +180,27 @@ TYPED_TEST(ElementaryTest, SinCosSpecialValues) {
   }
 }
 
+TYPED_TEST(ElementaryTest, SqrtIsTheCorrectlyRoundedSquareRootBitForBit) {
+  using S = TypeParam;
+  // GIVEN squares, sums of squares and arbitrary magnitudes (seeded), and the special values
+  // THEN elementary::sqrt is std::sqrt bit for bit (on the firmware a VSQRT.F32; IEEE 754 rounds both
+  // correctly), and x*x back: sqrt(x*x) = |x| for every x whose square is exact in range
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> exponent(-60.0, 60.0), mantissa(1.0, 2.0);
+  for (int i = 0; i < 200000; ++i) {
+    const S x = S(mantissa(rng) * std::exp2(exponent(rng)));
+    ASSERT_TRUE(same(el::sqrt(x), std::sqrt(x))) << x;
+    const S y = S(mantissa(rng) * std::exp2(exponent(rng) / 4));
+    ASSERT_TRUE(same(el::sqrt(x * x + y * y), std::sqrt(x * x + y * y))) << x << " " << y;
+  }
+  for (S x : {S(1), S(2), S(3), S(0.5), S(700)}) EXPECT_EQ(el::sqrt(x * x), x);
+  constexpr S inf = std::numeric_limits<S>::infinity(), nan = std::numeric_limits<S>::quiet_NaN();
+  for (S x : {S(0), S(-0.0), std::numeric_limits<S>::denorm_min(), std::numeric_limits<S>::min(),
+              std::numeric_limits<S>::max(), inf, nan})
+    EXPECT_TRUE(same(el::sqrt(x), std::sqrt(x))) << x;
+  EXPECT_TRUE(std::isnan(el::sqrt(S(-1))));  // NaN as std::sqrt (errno aside)
+}
+
 TYPED_TEST(ElementaryTest, Atan2WithinUlpBound) {
   using S = TypeParam;
   // GIVEN (y, x) with uniform direction and magnitudes over many decades, and the ratios about the

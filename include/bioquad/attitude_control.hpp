@@ -121,11 +121,13 @@ template <typename Scalar> struct RateOutput {
   Vec3<Scalar> tau_B = Vec3<Scalar>::Zero();         ///< torque command k_sigma u_Omega [N m]
 };
 
-/// [P] Eq. (5) angle loop (see AngleParams): w_c = R_Theta^-1 (dTheta_c + K_Theta (Theta_c - Theta)), yaw
-/// errors wrapped. Inputs are checked by the caller (cascade_step).
+namespace detail {
+
+/// angle_step() below without its state update: the rate command from the state before the step (the
+/// caller commits euler_c_prev = euler_c, primed = true).
 template <typename Scalar>
-Vec3<Scalar> angle_step(const AngleParams<Scalar>& prm, AngleState<Scalar>& st, const Vec3<Scalar>& euler_c,
-                        const Vec3<Scalar>& euler, Scalar dt_s) noexcept {
+Vec3<Scalar> angle_rate_command(const AngleParams<Scalar>& prm, const AngleState<Scalar>& st,
+                                const Vec3<Scalar>& euler_c, const Vec3<Scalar>& euler, Scalar dt_s) noexcept {
   Vec3<Scalar> e = euler_c - euler;
   e.z() = wrap_pi(e.z());
   Vec3<Scalar> u_theta = prm.k_Theta.cwiseProduct(e);
@@ -134,36 +136,33 @@ Vec3<Scalar> angle_step(const AngleParams<Scalar>& prm, AngleState<Scalar>& st, 
     d.z() = wrap_pi(d.z());
     u_theta += d / dt_s;
   }
-  st.euler_c_prev = euler_c;
-  st.primed = true;
   return euler_rate_matrix_inverse(euler.x(), euler.y()) * u_theta;
 }
 
-/// One step of the sliding-mode rate loop, literally as [P] writes it (Omega is [P]'s body-rate loop):
-///   w_c slew-limited (RateParams::max_command_accel_radps2, a DEVIATION)
-///   e_Omega = w_c - w_B, de_Omega by backward difference,
-///   S = de_Omega + a1 e_Omega + a2 int e_Omega                                                 Eq. (13)
-///   u_q = G_Omega^-1 ((k_e de_Omega + a2 e_Omega) / a1 + dw_c - I^-1 [G_a - w_B x I w_B] - D_Omega)  Eq. (17)
-///   D_Omega = (dU + dL)/2 - ((dU - dL)/2) sgn(S)                                                Eq. (18)
-///   u_Omega = u_q + k_s sgn(S) | u_q + clip(k_s S, -B_S, B_S) | u_q + E_S                      Eq. (19)-(21)
-/// DEVIATION: Eq. (18) as printed swaps centre and half-width (docs/paper-notes.md, E9); Eq. (20)'s sat
-/// already contains k_s and its lower clamp -D_S = +B_S flips sign (E10); G_a is taken as 0 in the
-/// controller (its rotor speeds are not measured). dw_c is a backward difference too (C7). S contains
-/// de_Omega, in which the torque itself appears (relative degree 0, C11): this loop needs a control step
-/// well below 2 I / B_S (~2.8e-4 s with Table 2) to stay smooth; see docs/paper-notes.md.
-///
-/// The firmware-rate variant (RateLaw::bio_sliding_mode_firmware, DEVIATION, paper-notes C14) drops the
-/// torque-dependent term from the surface and moves rate feedback into the equivalent control:
-///   S_f = e_Omega + c int e_Omega,  u_q = G_Omega^-1 (k_w e_Omega + dw_c - I^-1 [G_a - w_B x I w_B] - D_Omega),
-///   u_Omega = u_q + E_S with E_S the shunting filter, [P] Eq. (8), on lambda S_f.
-/// S_f has relative degree 1, so there is no fast algebraic S - E_S loop to bound the control step.
+}  // namespace detail
+
+/// [P] Eq. (5) angle loop (see AngleParams): w_c = R_Theta^-1 (dTheta_c + K_Theta (Theta_c - Theta)), yaw
+/// errors wrapped (detail::angle_rate_command()). Inputs are checked by the caller (cascade_step).
 template <typename Scalar>
-StepResult rate_step(RateLaw law, const RateParams<Scalar>& prm, const VehicleParams<Scalar>& model,
-                     RateState<Scalar>& st, const Vec3<Scalar>& w_c_B, const Vec3<Scalar>& w_B, Scalar dt_s,
-                     RateOutput<Scalar>& out) noexcept {
-  if (!valid_dt(dt_s)) return StepResult::invalid_dt;
-  if (!all_finite(w_c_B) || !all_finite(w_B)) return StepResult::invalid_input;
-  RateState<Scalar> next = st;
+Vec3<Scalar> angle_step(const AngleParams<Scalar>& prm, AngleState<Scalar>& st, const Vec3<Scalar>& euler_c,
+                        const Vec3<Scalar>& euler, Scalar dt_s) noexcept {
+  const Vec3<Scalar> w_c = detail::angle_rate_command(prm, st, euler_c, euler, dt_s);
+  st.euler_c_prev = euler_c;
+  st.primed = true;
+  return w_c;
+}
+
+namespace detail {
+
+/// rate_step() below without its checks, for a caller that checks (cascade_step() checks dt_s and w_B once,
+/// and w_c_B with the rest of its step). `st` is the state before the step; `next` receives the stepped
+/// state (every member). `residue` receives the finite_residue() of every value rate_step() checks beyond
+/// its inputs: the shunting filter's input and output (bsmc, fbsmc), the torque and the integral of
+/// e_Omega; rate_step() rejects the step exactly when it is not 0.
+template <typename Scalar>
+RateOutput<Scalar> rate_update(RateLaw law, const RateParams<Scalar>& prm, const VehicleParams<Scalar>& model,
+                               const RateState<Scalar>& st, RateState<Scalar>& next, const Vec3<Scalar>& w_c_B,
+                               const Vec3<Scalar>& w_B, Scalar dt_s, Scalar& residue) noexcept {
   RateOutput<Scalar> o;
   const Vec3<Scalar>& I = model.inertia_kgm2;
   const bool firmware = law == RateLaw::bio_sliding_mode_firmware;
@@ -188,6 +187,8 @@ StepResult rate_step(RateLaw law, const RateParams<Scalar>& prm, const VehiclePa
   const Vec3<Scalar> feedback = firmware ? fb.rate_gain.cwiseProduct(o.e_Omega).eval()
                                          : (sf.k_e * de + sf.a2.cwiseProduct(o.e_Omega)).cwiseQuotient(sf.a1).eval();
   o.u_q = I.cwiseProduct(feedback + dw_c - gyro_acc - D_Omega).cwiseQuotient(prm.k_sigma);
+  residue = Scalar(0);
+  next.sliding_filter = st.sliding_filter;  // stepped by bsmc and fbsmc only
   switch (law) {
     case RateLaw::sliding_mode_sign:  // [P] Eq. (19)
       o.reaching_term = prm.smc.k_s.cwiseProduct(sgn(o.S));
@@ -199,16 +200,51 @@ StepResult rate_step(RateLaw law, const RateParams<Scalar>& prm, const VehiclePa
     case RateLaw::bio_sliding_mode_firmware: {  // [P] Eq. (8) on lambda S_f (C14)
       const ShuntingParams<Scalar>& filter = firmware ? fb.filter : prm.bsmc.filter;
       const Vec3<Scalar> filter_input = firmware ? fb.surface_gain.cwiseProduct(o.S).eval() : o.S;
-      if (shunting_step(filter, next.sliding_filter, filter_input, dt_s) != StepResult::ok)
-        return StepResult::invalid_input;
+      next.sliding_filter.E = shunting_update(filter, st.sliding_filter.E, filter_input, dt_s);
       o.E_S = next.sliding_filter.E;
       o.reaching_term = o.E_S;
+      residue = finite_residue(filter_input) + finite_residue(o.E_S);  // what shunting_step() checks
       break;
     }
   }
   // [P] Eq. (19)-(21), then tau = k_sigma u_Omega ([P] Eq. (5))
   o.tau_B = prm.k_sigma.cwiseProduct(o.u_q + o.reaching_term);
-  if (!all_finite(o.tau_B) || !all_finite(next.e_integral)) return StepResult::invalid_input;
+  residue += finite_residue(o.tau_B) + finite_residue(next.e_integral);
+  return o;
+}
+
+}  // namespace detail
+
+/// One step of the sliding-mode rate loop, literally as [P] writes it (Omega is [P]'s body-rate loop):
+///   w_c slew-limited (RateParams::max_command_accel_radps2, a DEVIATION)
+///   e_Omega = w_c - w_B, de_Omega by backward difference,
+///   S = de_Omega + a1 e_Omega + a2 int e_Omega                                                 Eq. (13)
+///   u_q = G_Omega^-1 ((k_e de_Omega + a2 e_Omega) / a1 + dw_c - I^-1 [G_a - w_B x I w_B] - D_Omega)  Eq. (17)
+///   D_Omega = (dU + dL)/2 - ((dU - dL)/2) sgn(S)                                                Eq. (18)
+///   u_Omega = u_q + k_s sgn(S) | u_q + clip(k_s S, -B_S, B_S) | u_q + E_S                      Eq. (19)-(21)
+/// DEVIATION: Eq. (18) as printed swaps centre and half-width (docs/paper-notes.md, E9); Eq. (20)'s sat
+/// already contains k_s and its lower clamp -D_S = +B_S flips sign (E10); G_a is taken as 0 in the
+/// controller (its rotor speeds are not measured). dw_c is a backward difference too (C7). S contains
+/// de_Omega, in which the torque itself appears (relative degree 0, C11): this loop needs a control step
+/// well below 2 I / B_S (~2.8e-4 s with Table 2) to stay smooth; see docs/paper-notes.md.
+///
+/// The firmware-rate variant (RateLaw::bio_sliding_mode_firmware, DEVIATION, paper-notes C14) drops the
+/// torque-dependent term from the surface and moves rate feedback into the equivalent control:
+///   S_f = e_Omega + c int e_Omega,  u_q = G_Omega^-1 (k_w e_Omega + dw_c - I^-1 [G_a - w_B x I w_B] - D_Omega),
+///   u_Omega = u_q + E_S with E_S the shunting filter, [P] Eq. (8), on lambda S_f.
+/// S_f has relative degree 1, so there is no fast algebraic S - E_S loop to bound the control step.
+/// The step itself is detail::rate_update(); this function checks its inputs and outputs (state and out
+/// untouched on any result but ok).
+template <typename Scalar>
+StepResult rate_step(RateLaw law, const RateParams<Scalar>& prm, const VehicleParams<Scalar>& model,
+                     RateState<Scalar>& st, const Vec3<Scalar>& w_c_B, const Vec3<Scalar>& w_B, Scalar dt_s,
+                     RateOutput<Scalar>& out) noexcept {
+  if (!valid_dt(dt_s)) return StepResult::invalid_dt;
+  if (!all_finite(w_c_B) || !all_finite(w_B)) return StepResult::invalid_input;
+  RateState<Scalar> next;
+  Scalar residue;
+  const RateOutput<Scalar> o = detail::rate_update(law, prm, model, st, next, w_c_B, w_B, dt_s, residue);
+  if (!(residue == Scalar(0))) return StepResult::invalid_input;
   st = next;
   out = o;
   return StepResult::ok;

@@ -364,36 +364,60 @@ StepResult cascade_step_any(ControllerKind kind, const ControllerParams<Scalar>&
   return StepResult::ok;
 }
 
-/// [P]'s cascade with every loop at one rate: position_step -> angle_step -> rate_step -> mix, on copies of
-/// their three states committed together. A function of its own, as small as the cascade was before the
-/// controllers beside [P]'s, so that compilers inline its four laws into it (the firmware cost of [P]'s
-/// pairs, docs/firmware.md). Inputs are checked by cascade_step(). `Params` is ControllerParams or
+/// Every input of a cascade step finite: the measured state and the reference, with one comparison.
+template <typename Scalar>
+bool inputs_finite(const ReferenceSample<Scalar>& ref, const PlantState<Scalar>& meas) noexcept {
+  return finite_residue(meas.p_W) + finite_residue(meas.v_W) + finite_residue(meas.euler) + finite_residue(meas.w_B) +
+             finite_residue(ref.p_W) + finite_residue(ref.v_W) + finite_residue(ref.a_W) + finite_residue(ref.psi) ==
+         Scalar(0);
+}
+
+/// [P]'s cascade with every loop at one rate: position_step -> angle_step -> rate_step -> mix. A function of
+/// its own, as small as the cascade was before the controllers beside [P]'s, so that compilers inline its
+/// four laws into it (the firmware cost of [P]'s pairs, docs/firmware.md). Inputs are checked by
+/// cascade_step() (dt_s and every input once), so it calls the laws' steps without their checks
+/// (detail::position_update, angle_rate_command, rate_update) on the states before the step, into locals.
+/// The values the laws check (position_step(), rate_step() with its input w_c, and the rotor speeds) are
+/// checked together at the end, before anything is written: on a non-finite one the step is rejected with
+/// `state` and `out` untouched, as when each law rejected it on its own. `Params` is ControllerParams or
 /// PairParams and `State` CascadeState or PairState: it reads model, position, angle and rate only.
 template <typename Scalar, typename Params, typename State>
 StepResult cascade_step_paper(ControllerKind kind, const Params& prm, const RotorAllocation<Scalar>& allocation,
                               const PositionDerived<Scalar>& position_derived, State& state,
                               const ReferenceSample<Scalar>& ref, const PlantState<Scalar>& meas, Scalar dt_s,
                               CascadeOutput<Scalar>& out) noexcept {
-  PositionState<Scalar> position = state.position;
-  AngleState<Scalar> angle = state.angle;
-  RateState<Scalar> rate = state.rate;
-  CascadeOutput<Scalar> o;
-  StepResult r = position_step(kind.position, prm.position, position_derived, prm.model, position, ref, meas.p_W, meas.v_W,
-                               dt_s, o.position);
-  if (r != StepResult::ok) return r;
-  o.w_c_B = angle_step(prm.angle, angle, o.position.target.euler_c, meas.euler, dt_s);
-  r = rate_step(kind.rate, prm.rate, prm.model, rate, o.w_c_B, meas.w_B, dt_s, o.rate);
-  if (r != StepResult::ok) return r;
-  o.command = {o.position.target.thrust_N, o.rate.tau_B};
-  o.mixer = mix(allocation, o.command);
-  if (!all_finite(o.mixer.rotor_speed_radps)) return StepResult::invalid_input;
-  o.position_ran = o.attitude_ran = true;
-  state.position = position;
-  state.angle = angle;
+  PositionState<Scalar> position;
+  RateState<Scalar> rate;
+  Scalar position_residue, rate_residue;
+  const PositionOutput<Scalar> po = position_update(kind.position, prm.position, position_derived, prm.model,
+                                                    state.position, position, ref, meas.p_W, meas.v_W, dt_s,
+                                                    position_residue);
+  const Vec3<Scalar> w_c_B = angle_rate_command(prm.angle, state.angle, po.target.euler_c, meas.euler, dt_s);
+  const RateOutput<Scalar> ro =
+      rate_update(kind.rate, prm.rate, prm.model, state.rate, rate, w_c_B, meas.w_B, dt_s, rate_residue);
+  const Wrench<Scalar> command{po.target.thrust_N, ro.tau_B};
+  const MixerOutput<Scalar> mixer = mix(allocation, command);
+  if (!(position_residue + finite_residue(w_c_B) + rate_residue + finite_residue(mixer.rotor_speed_radps) == Scalar(0)))
+    return StepResult::invalid_input;
+  // Commit: cb has no position state.
+  if (kind.position != PositionLaw::conventional_backstepping) state.position = position;
+  state.angle.euler_c_prev = po.target.euler_c;
+  state.angle.primed = true;
   state.rate = rate;
-  if constexpr (std::is_same_v<State, CascadeState<Scalar>>)
+  out.position = po;
+  out.w_c_B = w_c_B;
+  out.rate = ro;
+  out.command = command;
+  out.mixer = mixer;
+  out.position_ran = out.attitude_ran = true;
+  if constexpr (std::is_same_v<State, CascadeState<Scalar>>) {
     state.angle_feedforward_valid = false;  // cascade_step_any() starts its own differences if the divisors change
-  out = o;
+    // the members [P]'s path does not form, as a fresh CascadeOutput holds them (Controller's kind may change;
+    // PairController's output only ever holds this function's)
+    out.attitude_c_R.setIdentity();
+    out.thrust_vector_W.setZero();
+    out.d_hat_W.setZero();
+  }
   return StepResult::ok;
 }
 
@@ -413,7 +437,7 @@ StepResult cascade_step(ControllerKind kind, const ControllerParams<Scalar>& prm
                         const PlantState<Scalar>& meas, Scalar dt_s, CascadeOutput<Scalar>& out) noexcept {
   if (!valid_dt(dt_s)) return StepResult::invalid_dt;
   if (!prm.loops.valid()) return StepResult::invalid_input;
-  if (!all_finite(meas.pack()) || !ref.finite()) return StepResult::invalid_input;
+  if (!detail::inputs_finite(ref, meas)) return StepResult::invalid_input;
   const bool paper = kind.attitude == AttitudeLaw::euler_angle_loop &&
                      (kind.position == PositionLaw::conventional_backstepping ||
                       kind.position == PositionLaw::bio_backstepping) &&
@@ -518,7 +542,7 @@ template <typename Scalar, PositionLaw Position, RateLaw Rate> class PairControl
 
   StepResult update(const ReferenceSample<Scalar>& ref, const PlantState<Scalar>& meas, Scalar dt_s) noexcept {
     if (!valid_dt(dt_s)) return StepResult::invalid_dt;
-    if (!all_finite(meas.pack()) || !ref.finite()) return StepResult::invalid_input;
+    if (!detail::inputs_finite(ref, meas)) return StepResult::invalid_input;
     return detail::cascade_step_paper(kind(), params_, allocation_, position_derived_, state_, ref, meas, dt_s, output_);
   }
 

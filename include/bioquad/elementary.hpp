@@ -1,7 +1,8 @@
 #pragma once
 /// @file elementary.hpp
 /// Inline elementary functions for the controller step and the plant right-hand side: sin and cos together,
-/// atan2, and phi1(z) = (exp(z) - 1) / z (the exponential integrators' phi_1, with phi1(0) = 1).
+/// atan2, and phi1(z) = (exp(z) - 1) / z (the exponential integrators' phi_1, with phi1(0) = 1); and sqrt,
+/// which is exact (correctly rounded, std::sqrt's value) but leaves out the C library's errno path.
 ///
 /// DEVIATION (docs/paper-notes.md, C19): these are bioquad's own, not the C library's. They differ from libm
 /// by rounding only (measured bounds below and in tests/test_elementary.cpp), and they cost a fraction of
@@ -379,6 +380,29 @@ template <typename Scalar> Scalar exp_neg(Scalar x) noexcept {
   if (detail::fabs(x) <= detail::phi1_series_limit<Scalar>()) return Scalar(1) - x * detail::phi1_series(-x);
   using std::exp;
   return exp(-x);
+}
+
+/// sqrt(x) without the C library's errno path. IEEE 754 requires every square root to be correctly rounded
+/// (the C library's, an FPU's instruction), so this is std::sqrt's value for every x; only errno is not set
+/// for x < 0 (the result is NaN either way). The library's call sites take square roots of sums of squares
+/// and of squared rotor speeds clamped to >= 0, and reject a NaN result; none reads errno. For float on a
+/// 32-bit Arm FPU (the Cortex-M4F firmware) it is one VSQRT.F32: there GCC called newlib's sqrtf wrapper
+/// (12 instructions with its errno test, plus the call) at every sqrt of the flattened cascade step
+/// (docs/firmware.md). Elsewhere std::sqrt, whose errno path the host compilers keep out of the common case.
+template <typename Scalar> Scalar sqrt(Scalar x) noexcept {
+#if defined(__GNUC__) && defined(__arm__) && defined(__ARM_FP) && (__ARM_FP & 4)
+  if constexpr (std::is_same_v<Scalar, float>) {
+    float r;
+    __asm__("vsqrt.f32 %0, %1" : "=t"(r) : "t"(x));
+    return r;
+  } else {
+    using std::sqrt;
+    return sqrt(x);
+  }
+#else
+  using std::sqrt;
+  return sqrt(x);
+#endif
 }
 
 /// What the library's call sites use (rotation.hpp, reference.hpp, position_control.hpp, thrust_vector.hpp,

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include <bioquad/elementary.hpp>
 #include <bioquad/vehicle.hpp>
 
 namespace bioquad {
@@ -158,7 +159,7 @@ MixerOutput<Scalar> mix(const RotorAllocation<Scalar>& m, const Wrench<Scalar>& 
   out.saturation.thrust = collective != commanded;
   out.saturation.yaw = k < Scalar(1);
   const Vec4<Scalar> speed_sq = ((rp + k * yaw).array() + collective).matrix().cwiseMax(lo).cwiseMin(hi);  // clamp: rounding
-  out.rotor_speed_radps = speed_sq.cwiseSqrt();
+  for (int i = 0; i < 4; ++i) out.rotor_speed_radps[i] = elementary::sqrt(speed_sq[i]);  // inline, no errno path
   out.achieved = m.wrench(out.rotor_speed_radps);
   return out;
 }

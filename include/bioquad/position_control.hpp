@@ -91,7 +91,7 @@ AttitudeTarget<Scalar> acceleration_to_attitude(const PositionParams<Scalar>& pr
   Scalar by = -sp * f.x() + cp * f.y();
   t.euler_c.z() = psi_c;
   if (prm.mapping == TiltMapping::exact) {
-    const Scalar horiz = std::sqrt(bx * bx + by * by), horiz_max = f.z() * derived.tan_max_tilt;
+    const Scalar horiz = elementary::sqrt(bx * bx + by * by), horiz_max = f.z() * derived.tan_max_tilt;
     if (horiz > horiz_max) {
       bx *= horiz_max / horiz;
       by *= horiz_max / horiz;
@@ -103,13 +103,13 @@ AttitudeTarget<Scalar> acceleration_to_attitude(const PositionParams<Scalar>& pr
     // double with the C library's functions keeps cos(theta) (elementary::use_own, paper-notes C19)
     Scalar cos_theta;
     if constexpr (sizeof(Scalar) <= 4 || elementary::use_own<Scalar>) {
-      const Scalar r_xz = std::sqrt(bx * bx + f.z() * f.z());
+      const Scalar r_xz = elementary::sqrt(bx * bx + f.z() * f.z());
       cos_theta = r_xz > Scalar(0) ? f.z() / r_xz : Scalar(1);
     } else {
       cos_theta = std::cos(theta);
     }
     t.euler_c.x() = elementary::chosen::atan2(-by * cos_theta, f.z());
-    t.thrust_N = model.mass_kg * std::sqrt(bx * bx + by * by + f.z() * f.z());
+    t.thrust_N = model.mass_kg * elementary::sqrt(bx * bx + by * by + f.z() * f.z());
   } else {
     // [P] Eq. (11): u_v1 = theta_c = a_x / g, u_v2 = phi_c = -a_y / g, T_K = k_t u_v3 = m (a_z + g)
     Scalar theta = bx / g, phi = -by / g;
@@ -132,12 +132,54 @@ AttitudeTarget<Scalar> acceleration_to_attitude(const PositionParams<Scalar>& pr
   return acceleration_to_attitude(prm, PositionDerived<Scalar>::of(prm), model, a_c_W, psi_c);
 }
 
+namespace detail {
+
+/// position_step() below without its checks, for a caller that checks (cascade_step() checks dt_s and every
+/// input once). `st` is the state before the step; `next` receives the stepped state (bio_backstepping; cb
+/// has none and leaves `next` as it is). `residue` receives the finite_residue() of every value
+/// position_step() checks: the filters' inputs and outputs (bb), a_c and the thrust and angle commands;
+/// position_step() rejects the step exactly when it is not 0.
+template <typename Scalar>
+PositionOutput<Scalar> position_update(PositionLaw law, const PositionParams<Scalar>& prm,
+                                       const PositionDerived<Scalar>& derived, const VehicleParams<Scalar>& model,
+                                       const PositionState<Scalar>& st, PositionState<Scalar>& next,
+                                       const ReferenceSample<Scalar>& ref, const Vec3<Scalar>& p_W,
+                                       const Vec3<Scalar>& v_W, Scalar dt_s, Scalar& residue) noexcept {
+  PositionOutput<Scalar> o;
+  o.e_P = ref.p_W - p_W;
+  if (law == PositionLaw::conventional_backstepping) {
+    // [P] Eq. (10)
+    o.v_c_W = ref.v_W + prm.k_P.cwiseProduct(o.e_P);
+    o.e_V = o.v_c_W - v_W;
+    o.a_c_W = ref.a_W + prm.k_V.cwiseProduct(o.e_V);
+    residue = Scalar(0);
+  } else {
+    // [P] Eq. (8) on e_P, then Eq. (11)
+    next.position_filter.E = shunting_update(prm.position_filter, st.position_filter.E, o.e_P, dt_s);
+    o.E_P = next.position_filter.E;
+    o.v_c_W = ref.v_W + prm.k_P.cwiseProduct(o.E_P);
+    o.e_V = o.v_c_W - v_W;
+    next.velocity_filter.E = shunting_update(prm.velocity_filter, st.velocity_filter.E, o.e_V, dt_s);
+    o.E_V = next.velocity_filter.E;
+    o.a_c_W = ref.a_W + prm.k_V.cwiseProduct(o.E_V);
+    // what shunting_step() checks: each filter's input and output
+    residue = finite_residue(o.e_P) + finite_residue(o.E_P) + finite_residue(o.e_V) + finite_residue(o.E_V);
+  }
+  o.target = acceleration_to_attitude(prm, derived, model, o.a_c_W, ref.psi);
+  residue += finite_residue(o.a_c_W) + finite_residue(o.target.euler_c) + finite_residue(o.target.thrust_N);
+  return o;
+}
+
+}  // namespace detail
+
 /// One step of the outer loop. Conventional backstepping, [P] Eq. (10):
 ///   u_p = dP_d + k_P e_P,  e_V = u_p - V,  a_c = ddP_d + k_V e_V.
 /// Bio-inspired backstepping, [P] Eq. (11)-(12): e_P and e_V pass through shunting filters first,
 ///   u_p = dP_d + k_P E_P,  e_V = u_p - V,  a_c = ddP_d + k_V E_V,  |k_P E_P| < k_P B_P, |k_V E_V| < k_V B_V.
 /// The filters are stepped exactly over dt_s with their input held, and their updated value is used.
-/// `law` must be one of [P]'s two: any other value is stepped as bio_backstepping.
+/// `law` must be one of [P]'s two: any other value is stepped as bio_backstepping. The step itself is
+/// detail::position_update(); this function checks its inputs and outputs (state and out untouched on any
+/// result but ok).
 template <typename Scalar>
 StepResult position_step(PositionLaw law, const PositionParams<Scalar>& prm, const PositionDerived<Scalar>& derived,
                          const VehicleParams<Scalar>& model, PositionState<Scalar>& st,
@@ -145,29 +187,10 @@ StepResult position_step(PositionLaw law, const PositionParams<Scalar>& prm, con
                          Scalar dt_s, PositionOutput<Scalar>& out) noexcept {
   if (!valid_dt(dt_s)) return StepResult::invalid_dt;
   if (!ref.finite() || !all_finite(p_W) || !all_finite(v_W)) return StepResult::invalid_input;
-  PositionOutput<Scalar> o;
   PositionState<Scalar> next = st;
-  o.e_P = ref.p_W - p_W;
-  if (law == PositionLaw::conventional_backstepping) {
-    // [P] Eq. (10)
-    o.v_c_W = ref.v_W + prm.k_P.cwiseProduct(o.e_P);
-    o.e_V = o.v_c_W - v_W;
-    o.a_c_W = ref.a_W + prm.k_V.cwiseProduct(o.e_V);
-  } else {
-    // [P] Eq. (8) on e_P, then Eq. (11)
-    if (shunting_step(prm.position_filter, next.position_filter, o.e_P, dt_s) != StepResult::ok)
-      return StepResult::invalid_input;
-    o.E_P = next.position_filter.E;
-    o.v_c_W = ref.v_W + prm.k_P.cwiseProduct(o.E_P);
-    o.e_V = o.v_c_W - v_W;
-    if (shunting_step(prm.velocity_filter, next.velocity_filter, o.e_V, dt_s) != StepResult::ok)
-      return StepResult::invalid_input;
-    o.E_V = next.velocity_filter.E;
-    o.a_c_W = ref.a_W + prm.k_V.cwiseProduct(o.E_V);
-  }
-  o.target = acceleration_to_attitude(prm, derived, model, o.a_c_W, ref.psi);
-  if (!all_finite(o.a_c_W) || !all_finite(o.target.euler_c) || !std::isfinite(o.target.thrust_N))
-    return StepResult::invalid_input;
+  Scalar residue;
+  const PositionOutput<Scalar> o = detail::position_update(law, prm, derived, model, st, next, ref, p_W, v_W, dt_s, residue);
+  if (!(residue == Scalar(0))) return StepResult::invalid_input;
   st = next;
   out = o;
   return StepResult::ok;

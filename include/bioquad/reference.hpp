@@ -13,7 +13,9 @@ template <typename Scalar> struct ReferenceSample {
   Vec3<Scalar> v_W = Vec3<Scalar>::Zero();  ///< dP_d/dt [m/s], [P] Eq. (9)
   Vec3<Scalar> a_W = Vec3<Scalar>::Zero();  ///< d^2P_d/dt^2 [m/s^2], [P] Eq. (10)-(11)
   Scalar psi = Scalar(0);                   ///< psi_d [rad]
-  bool finite() const noexcept { return all_finite(p_W) && all_finite(v_W) && all_finite(a_W) && std::isfinite(psi); }
+  bool finite() const noexcept {
+    return finite_residue(p_W) + finite_residue(v_W) + finite_residue(a_W) + finite_residue(psi) == Scalar(0);
+  }
 };
 
 /// Interface for references chosen at run time. No virtual destructor on purpose: references are never

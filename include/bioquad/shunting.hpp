@@ -43,17 +43,14 @@ template <typename Scalar> Scalar relaxation_factor(Scalar x, Scalar lambda, Sca
   return std::abs(x) > Constants<Scalar>::epsilon() ? -std::expm1(-x) / lambda : dt_s;
 }
 
-/// [P] Eq. (8), integrated exactly over dt_s with e held constant. With e held, Eq. (8) is linear in E:
-///   dE/dt = -lambda E + r,  lambda = A + |e|,  r = B f(e) + D g(e),
-/// so E(t + h) = E + (r - lambda E) (1 - exp(-lambda h)) / lambda. For lambda > 0 this is a convex
-/// combination of E and E_inf = r / lambda, both inside [D, B], so the output is bounded for every h
-/// (forward Euler is not: it overshoots once h lambda > 1 and diverges past 2).
-/// Rejects a non-finite e or a bad dt (state untouched).
+namespace detail {
+
+/// [P] Eq. (8), integrated exactly over dt_s with e held constant (shunting_step() below), from E to the
+/// returned next E, without the checks: the caller checks dt_s, and e and the result with
+/// finite_residue() (shunting_step() does; position_step() and rate_step() add them to their own).
 template <typename Scalar>
-StepResult shunting_step(const ShuntingParams<Scalar>& prm, ShuntingState<Scalar>& st,
-                         const NoDeduce<Vec3<Scalar>>& e, NoDeduce<Scalar> dt_s) noexcept {
-  if (!valid_dt(dt_s)) return StepResult::invalid_dt;
-  if (!all_finite(e)) return StepResult::invalid_input;
+Vec3<Scalar> shunting_update(const ShuntingParams<Scalar>& prm, const Vec3<Scalar>& E_prev, const Vec3<Scalar>& e,
+                             Scalar dt_s) noexcept {
   Vec3<Scalar> next;
   for (int i = 0; i < 3; ++i) {
     const Scalar f = e[i] > Scalar(0) ? e[i] : Scalar(0);
@@ -63,12 +60,30 @@ StepResult shunting_step(const ShuntingParams<Scalar>& prm, ShuntingState<Scalar
     const Scalar x = lambda * dt_s;
     // (1 - exp(-x)) / lambda, with its limit dt_s as lambda -> 0; -expm1 keeps full precision for small x
     const Scalar phi = relaxation_factor(x, lambda, dt_s);
-    Scalar E = st.E[i] + (r - lambda * st.E[i]) * phi;
+    Scalar E = E_prev[i] + (r - lambda * E_prev[i]) * phi;
     // Rounding can land a hair outside for |e| >> A; the exact solution cannot (only when A >= 0: with
     // A = 0, the bounded integral of bio_integral_control.hpp, it is still a convex combination).
     if (prm.A[i] >= Scalar(0)) E = E > prm.B[i] ? prm.B[i] : (E < prm.D[i] ? prm.D[i] : E);
     next[i] = E;
   }
+  return next;
+}
+
+}  // namespace detail
+
+/// [P] Eq. (8), integrated exactly over dt_s with e held constant. With e held, Eq. (8) is linear in E:
+///   dE/dt = -lambda E + r,  lambda = A + |e|,  r = B f(e) + D g(e),
+/// so E(t + h) = E + (r - lambda E) (1 - exp(-lambda h)) / lambda. For lambda > 0 this is a convex
+/// combination of E and E_inf = r / lambda, both inside [D, B], so the output is bounded for every h
+/// (forward Euler is not: it overshoots once h lambda > 1 and diverges past 2). The step itself is
+/// detail::shunting_update().
+/// Rejects a non-finite e or a bad dt (state untouched).
+template <typename Scalar>
+StepResult shunting_step(const ShuntingParams<Scalar>& prm, ShuntingState<Scalar>& st,
+                         const NoDeduce<Vec3<Scalar>>& e, NoDeduce<Scalar> dt_s) noexcept {
+  if (!valid_dt(dt_s)) return StepResult::invalid_dt;
+  if (!all_finite(e)) return StepResult::invalid_input;
+  const Vec3<Scalar> next = detail::shunting_update(prm, st.E, e, dt_s);
   if (!all_finite(next)) return StepResult::invalid_input;
   st.E = next;
   return StepResult::ok;

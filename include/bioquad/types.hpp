@@ -17,6 +17,7 @@
 #include <Eigen/Geometry>  // cross()
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace bioquad {
 
@@ -51,11 +52,11 @@ enum class StepResult {
   invalid_input,  ///< a measurement, reference or input is NaN or Inf
 };
 
-/// Every coefficient finite (no NaN, no Inf): x - x is 0 for a finite x and NaN otherwise, and a sum of
-/// such terms is 0 exactly when every term is (NaN propagates through +), so one comparison tests them
-/// all. The same answer as Eigen's allFinite(), as one branch-free pass the compiler inlines (allFinite's
-/// comparison unroller was an out-of-line call on every check, 13 % of a cascade step on the host).
-template <typename Derived> bool all_finite(const Eigen::MatrixBase<Derived>& m) noexcept {
+/// The sum of x - x over the coefficients: 0 when every coefficient is finite, NaN otherwise (x - x is 0 for
+/// a finite x and NaN for NaN and Inf, and NaN propagates through +). Residues of several values add up to
+/// one residue, so one comparison tests them all: the step functions check every value they check with a
+/// single branch this way.
+template <typename Derived> typename Derived::Scalar finite_residue(const Eigen::MatrixBase<Derived>& m) noexcept {
   using Scalar = typename Derived::Scalar;
   const typename Eigen::internal::nested_eval<Derived, 1>::type v(m.derived());
   Scalar nan_if_not_finite = Scalar(0);
@@ -64,7 +65,19 @@ template <typename Derived> bool all_finite(const Eigen::MatrixBase<Derived>& m)
       const Scalar x = v.coeff(i, j);
       nan_if_not_finite += x - x;
     }
-  return nan_if_not_finite == Scalar(0);
+  return nan_if_not_finite;
+}
+/// The same for one scalar: 0 when x is finite, NaN otherwise.
+template <typename Scalar, std::enable_if_t<std::is_floating_point_v<Scalar>, int> = 0>
+Scalar finite_residue(Scalar x) noexcept {
+  return x - x;
+}
+
+/// Every coefficient finite (no NaN, no Inf): finite_residue() is 0. The same answer as Eigen's allFinite(),
+/// as one branch-free pass the compiler inlines (allFinite's comparison unroller was an out-of-line call on
+/// every check, 13 % of a cascade step on the host).
+template <typename Derived> bool all_finite(const Eigen::MatrixBase<Derived>& m) noexcept {
+  return finite_residue(m) == typename Derived::Scalar(0);
 }
 template <typename Scalar> bool valid_dt(Scalar dt_s) noexcept { return std::isfinite(dt_s) && dt_s > Scalar(0); }
 
