@@ -152,10 +152,11 @@ CATEGORIES = [  # (category, regex on the callgrind function line), first match 
     ("CSV rows and buffer (csv.cpp, output.cpp)", r"csv\.cpp|output\.cpp|BufferedWriter|write_row|CsvWriter"),
     ("plant derivative + RHS wrapper", r"derivative|plant_rhs|plant\.hpp|rotation\.hpp"),
     ("controller: shunting filters", r"shunting"),
-    ("controller: position law", r"position_step|position_control|acceleration_to_attitude"),
-    ("controller: angle + rate laws", r"angle_step|rate_step|attitude_control"),
+    ("controller: position law", r"position_step|position_update|position_control|acceleration_to_attitude"),
+    ("controller: angle + rate laws", r"angle_step|angle_rate_command|rate_step|rate_update|attitude_control"),
     ("controller: mixer", r"mixer|mix<|max_yaw_fraction"),
     ("controller: cascade glue (copies, checks)", r"cascade|Controller<|types\.hpp"),
+    # rk4 inlines the plant derivative into its stages ([[gnu::flatten]]): one function, both counted here
     ("Runge-Kutta integrator (runge_kutta.cpp)", r"RungeKutta|runge_kutta"),
     ("simulator loop and metrics", r"metrics|Simulator::Impl::run|integrate_segment|integrate_period|ObserverList"),
     ("libc (memcpy, malloc, ...)", r"libc\.so|/string/|memcpy|memset|malloc|free"),
@@ -573,8 +574,10 @@ def why_not(R):
                  f"{g.get('controller: angle + rate laws', 0) / c['per']:,.0f}, the position law "
                  f"{g.get('controller: position law', 0) / c['per']:,.0f}, the mixer "
                  f"{g.get('controller: mixer', 0) / c['per']:,.0f} (this recorded flight saturates the rotors, so the "
-                 f"mixer's saturation policy runs at every step). The targets need about half of the step's "
-                 f"instructions gone.")
+                 f"mixer's saturation policy runs at every step)."
+                 + (f" At this machine's rate the targets need {1 - 150 / ns['double']:.0%} of the double step's "
+                    f"instructions gone and {1 - 100 / ns['float']:.0%} of the float step's."
+                    if 'double' in ns and 'float' in ns else ""))
     rk = p.get("sim_1khz_rk4")
     run = R.get("processes", {}).get("runs", {}).get("1khz_100s_rk4_no_csv")
     if rk and run:
@@ -586,9 +589,10 @@ def why_not(R):
                  f"{g.get('libm', 0) / per:,.0f} of them (double, see the cascade step: the plant's sincos and tan in "
                  f"four Runge-Kutta stages, the controller's sincos, atan2 and expm1), the controller's laws "
                  f"{(g.get('controller: shunting filters', 0) + g.get('controller: angle + rate laws', 0) + g.get('controller: position law', 0) + g.get('controller: mixer', 0)) / per:,.0f}, "
-                 f"the plant derivative {g.get('plant derivative + RHS wrapper', 0) / per:,.0f} (four evaluations), the "
-                 f"simulator loop and metrics {g.get('simulator loop and metrics', 0) / per:,.0f}, the Runge-Kutta "
-                 f"stages {g.get('Runge-Kutta integrator (runge_kutta.cpp)', 0) / per:,.0f}. At this machine's rate "
+                 f"the four Runge-Kutta stages with the plant derivative inlined into them "
+                 f"{(g.get('plant derivative + RHS wrapper', 0) + g.get('Runge-Kutta integrator (runge_kutta.cpp)', 0)) / per:,.0f}, "
+                 f"the simulator loop and metrics {g.get('simulator loop and metrics', 0) / per:,.0f}, the rest "
+                 f"{g.get('other', 0) / per:,.0f}. At this machine's rate "
                  f"the target needs about {rk['per_unit'] * 300 / ns_per_sample:,.0f} instructions per sample.")
     fc = p.get("sim_1khz_csv")
     if fc and sim:
