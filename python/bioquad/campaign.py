@@ -9,6 +9,7 @@ the DataFrame is the same whatever the executor and the number of shards.
 from __future__ import annotations
 
 import io
+import operator
 import os
 from pathlib import Path
 from typing import Any, List, Optional, Tuple, Union
@@ -104,10 +105,21 @@ def run_campaign(spec: SpecLike, executor: Any = None, shards: Optional[int] = N
     """
     # Arguments are checked before anything flies: a campaign can take hours, and a bad argument found
     # afterwards would throw its rows away.
-    if shards is not None and (isinstance(shards, bool) or not isinstance(shards, int) or shards < 1):
-        raise ValueError(f"shards: must be a whole number >= 1 or None (got {shards!r})")
-    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+    def whole(x):  # an int or anything that is one (numpy integers), not a bool: else None
+        if isinstance(x, bool):
+            return None
+        try:
+            return operator.index(x)
+        except TypeError:
+            return None
+
+    if shards is not None:
+        if whole(shards) is None or whole(shards) < 1:
+            raise ValueError(f"shards: must be a whole number >= 1 or None (got {shards!r})")
+        shards = whole(shards)
+    if whole(threads) is None or whole(threads) < 1:
         raise ValueError(f"threads: must be a whole number >= 1 (got {threads!r})")
+    threads = whole(threads)
     target = None
     if parquet is not None:
         target = Path(os.fspath(parquet))

@@ -155,3 +155,9 @@ def test_a_parquet_target_that_cannot_be_written_is_refused_before_any_flight(sp
     assert flown == []  # nothing flew
     bioquad.run_campaign(spec(3), parquet=tmp_path / "runs.parquet")  # the same call with a good target flies
     assert len(flown) == 1
+
+
+def test_numpy_integers_are_whole_numbers(spec):
+    np = pytest.importorskip("numpy")
+    df = bioquad.run_campaign(spec(3), shards=np.int64(2), threads=np.int32(1))
+    pd.testing.assert_frame_equal(df, bioquad.run_campaign(spec(3)))
