@@ -12,6 +12,11 @@ option(BIOQUAD_BUILD_SIM      "Build the CVODE simulator and apps"         ${bio
 option(BIOQUAD_BUILD_EXAMPLES "Build the examples"                         ${bioquad_IS_TOP})
 option(BIOQUAD_INSTALL        "Generate install rules and package config"  ${bioquad_IS_TOP})
 option(BIOQUAD_WERROR         "Treat warnings as errors in bioquad's own targets" ${bioquad_IS_TOP})
+# Double on bioquad's own elementary functions as well (include/bioquad/elementary.hpp, docs/paper-notes.md C19):
+# compiles every target of this build with BIOQUAD_ELEMENTARY_DOUBLE=1. Faster double, different last bits, so
+# docs/results.md's rounding-sensitive figures move (docs/elementary-double.md, scripts/elementary_study.sh).
+# Not exported: a project using the installed package sets the define itself.
+option(BIOQUAD_ELEMENTARY_DOUBLE "Use bioquad's own sin/cos/atan2/phi1 in double too (results differ in the last bits)" OFF)
 option(BIOQUAD_BUILD_FIRMWARE_TESTS "Build and run the Cortex-M4F firmware under QEMU in ctest (needs arm-none-eabi, qemu-system-arm)" ${bioquad_IS_TOP})
 # The benchmark suite (bench/, docs/benchmarks.md): on by default when top-level and Google Benchmark is found.
 set(bioquad_BENCHMARKS_DEFAULT OFF)
@@ -78,6 +83,12 @@ else()
   if(BIOQUAD_WERROR)
     target_compile_options(bioquad_warnings INTERFACE -Werror)
   endif()
+endif()
+
+if(BIOQUAD_ELEMENTARY_DOUBLE)
+  # Directory scope: every bioquad target below (simulator, apps, tests, benchmarks, Python module), not the
+  # exported bioquad::bioquad.
+  add_compile_definitions(BIOQUAD_ELEMENTARY_DOUBLE=1)
 endif()
 
 # ---------------------------------------------------------------------------

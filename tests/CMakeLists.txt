@@ -11,6 +11,18 @@ endfunction()
 
 bioquad_add_test(test_shunting test_shunting.cpp)
 bioquad_add_test(test_elementary test_elementary.cpp)
+# Which functions elementary::chosen gives double: the build's setting (the option BIOQUAD_ELEMENTARY_DOUBLE),
+# and once more with the define set, so both choices are checked in every build (docs/paper-notes.md C19).
+bioquad_add_test(test_elementary_choice test_elementary_choice.cpp)
+if(BIOQUAD_ELEMENTARY_DOUBLE)
+  target_compile_definitions(test_elementary_choice PRIVATE BIOQUAD_TEST_EXPECT_OWN_DOUBLE=1)
+else()
+  target_compile_definitions(test_elementary_choice PRIVATE BIOQUAD_TEST_EXPECT_OWN_DOUBLE=0)
+endif()
+add_executable(test_elementary_choice_own test_elementary_choice.cpp)
+target_link_libraries(test_elementary_choice_own PRIVATE bioquad::bioquad bioquad_warnings GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_elementary_choice_own PRIVATE BIOQUAD_ELEMENTARY_DOUBLE=1 BIOQUAD_TEST_EXPECT_OWN_DOUBLE=1)
+gtest_discover_tests(test_elementary_choice_own TEST_PREFIX "own." DISCOVERY_TIMEOUT 60)
 bioquad_add_test(test_plant test_plant.cpp)
 bioquad_add_test(test_mixer test_mixer.cpp)
 bioquad_add_test(test_controllers test_controllers.cpp)
