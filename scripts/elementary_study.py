@@ -14,7 +14,6 @@ DIR is a build directory configured by scripts/elementary_study.sh: `default` wi
 process wall time) and bench/campaign_bench.py (a campaign run, instructions per drone-step) are reused.
 """
 import argparse
-import datetime
 import difflib
 import json
 import os
@@ -289,8 +288,8 @@ def classify(u, col, token, before_text, context):
 
 
 KINDS = [
-    ("torque", "torque reversals and torque TV without noise (laws whose torque is constant up to rounding count "
-               "rounding noise)"),
+    ("torque", "torque reversals and torque TV of flights that are otherwise unchanged (where the torque is "
+               "constant up to rounding, they count rounding noise)"),
     ("diverging", "flights that diverge"),
     ("noise", "sign-switching laws with sensor noise"),
     ("other", "other"),
@@ -300,8 +299,10 @@ KIND_RULES = (
     f"or more (the row's own column, or the figure itself when it is an RMS error, as in the lists of pairs that "
     f"lose tracking), or a rate-study cell marked ✗; **noise** when a heading above the figure, or its row (the "
     f"`noise` variant), names sensor noise; **torque** when its column is a torque TV or torque reversals column "
-    f"(the second number of a rate-study cell; in prose, a line that speaks of torque, reversals or TV); "
-    f"**other** otherwise.")
+    f"(the second number of a rate-study cell; in prose, a line that speaks of torque, reversals or TV) and no "
+    f"other figure of its row (of its cell, in the rate study) changes: the flight is the same but for the "
+    f"torque's rounding; **other** otherwise (a torque figure in a row whose tracking figures change too is "
+    f"\"other\": that flight changed).")
 
 
 def location(u, col=None):
@@ -343,11 +344,13 @@ def compare(before, after):
                     pos = numbers(ua[2])[k][1]
                     context = ua[2][max(0, pos - 60):pos]
                 kind = classify(ua, c, k, va, context if ua[0] == "prose" else "")
-                entry = {"section": sec, "row": row, "column": colname, "before": va, "after": vb, "kind": kind}
+                rate_cell = ua[0] == "table" and any(x.startswith("Control-rate study") for x in ua[1])
+                entry = {"section": sec, "row": row, "column": colname, "before": va, "after": vb, "kind": kind,
+                         "cell": colname if rate_cell else None}
                 if ua[0] == "table" and len(numbers(ua[4][c])) > 1:
                     entry["column"] = f"{colname} (number {k + 1} of the cell)"
                 if ua[0] == "prose":
-                    entry["context"] = re.sub(r"\s+", " ", context.split(". ")[-1]).strip()[-70:]
+                    entry["context"] = re.sub(r"\s+", " ", context.split(". ")[-1]).replace("`", "").strip()[-70:]
                 changes.append(entry)
 
     for op, a0, a1, b0, b1 in sm.get_opcodes():
@@ -370,6 +373,17 @@ def compare(before, after):
                              "after": [render(B[j]) for j in range(b0, b1)],
                              "figures": 0 if paired else sum(len(figs(A[i])) for i in range(a0, a1)),
                              "section": location(A[a0])[0] if a0 < a1 else location(B[b0])[0] if b0 < b1 else ""})
+    # A torque figure counts rounding only while the flight is otherwise the same: a row (or rate-study cell)
+    # whose other figures changed too flew another flight, and its torque figures are "other" with them.
+    others = [o for o in changes if o["kind"] == "other" and o["row"] != "(prose)"]
+
+    def flew_otherwise(c):
+        return any(o["section"] == c["section"] and o["row"] == c["row"] and (c["cell"] is None or o["cell"] == c["cell"])
+                   for o in others)
+
+    for c in changes:
+        if c["kind"] == "torque" and c["row"] != "(prose)" and flew_otherwise(c):
+            c["kind"] = "other"
     return {"figures": figures, "changes": changes, "text_changes": text_changes,
             "identical": before == after}
 
@@ -441,7 +455,7 @@ def report(args):
     S = summarise(M)
     C = M["callgrind"]
     mach = M["machine"]
-    if P["commit"] != M["commit"]:
+    if P["commit"].split()[0] != M["commit"].split()[0]:
         sys.exit(f"elementary_study.py: error: measured at {M['commit']}, reproduced at {P['commit']}")
     L = []
     w = L.append
@@ -477,10 +491,10 @@ def report(args):
       f"{C['default']['rk4']['instructions']:,.0f} → {C['own']['rk4']['instructions']:,.0f} "
       f"({pct(C['default']['rk4']['instructions'], C['own']['rk4']['instructions'])}), drone-step "
       f"{dflt['campaign_instr']:,.0f} → {own['campaign_instr']:,.0f} "
-      f"({pct(dflt['campaign_instr'], own['campaign_instr'])}), bb-bsmc cascade step "
-      f"{C['default']['cascade'].get('bb-bsmc', {}).get('instructions', float('nan')):,.0f} → "
-      f"{C['own']['cascade'].get('bb-bsmc', {}).get('instructions', float('nan')):,.0f}. "
-      f"`docs/results.md`: {changed} of its {d['figures']} printed numbers change "
+      f"({pct(dflt['campaign_instr'], own['campaign_instr'])}), the most expensive cascade step "
+      f"(`{dflt['cascade_instr_worst'][0]}`) {dflt['cascade_instr_worst'][1]:,.0f} → "
+      f"{C['own']['cascade'][dflt['cascade_instr_worst'][0]]['instructions']:,.0f}. "
+      f"`docs/results.md`: {changed} of its {d['figures']} printed numbers change: "
       + ", ".join(f"{counts[k]} {k}" for k, _ in KINDS)
       + (f", {sum(t['figures'] for t in d['text_changes'])} in lines whose text changes too" if d["text_changes"] else "")
       + f"; {d['figures'] - changed} unchanged. "
@@ -562,6 +576,17 @@ def report(args):
     if d["text_changes"]:
         w(f"| in lines whose words change too (listed after the table) | {sum(t['figures'] for t in d['text_changes'])} |")
     w("\n" + KIND_RULES + "\n")
+    sections = []
+    for c in d["changes"]:
+        if c["section"] not in sections:
+            sections.append(c["section"])
+    if sections:
+        w("By section:\n")
+        w("| section | " + " | ".join(k for k, _ in KINDS) + " |\n|---|" + "---|" * len(KINDS))
+        for sec in sections:
+            w(f"| {sec} | " + " | ".join(str(sum(1 for c in d["changes"] if c["section"] == sec and c["kind"] == k))
+                                      for k, _ in KINDS) + " |")
+        w("")
     if d["changes"]:
         w("| kind | section | row | column | before | after |\n|---|---|---|---|---|---|")
         order = {k: i for i, (k, _) in enumerate(KINDS)}
