@@ -229,6 +229,7 @@ struct Simulator::Impl {
   }
 
   RunResult run(SampleObserver& observer) {
+    if (stepping) stepping->ended_by_run = true;  // run() moves the plant: a stepped run cannot go on
     RunResult r;
     const auto wall_start = std::chrono::steady_clock::now();
     const double rate = scenario.control_rate_hz, dt_s = 1.0 / rate;
@@ -277,6 +278,7 @@ struct Simulator::Impl {
     ControllerView view;
     SaturationTimer saturation;
     long long n = 0;
+    bool ended_by_run = false;  ///< run() was called after begin(): advance() refuses until begin()
   };
   std::optional<Stepping> stepping;
 
@@ -314,8 +316,10 @@ struct Simulator::Impl {
   }
 
   const SteppedSample& advance(const CascadeOutput<double>& command) {
-    if (!stepping || stepping->sample.done)
-      throw std::logic_error(stepping ? "the run has ended: call begin() to start again" : "call begin() first");
+    if (!stepping) throw std::logic_error("call begin() first");
+    if (stepping->ended_by_run)
+      throw std::logic_error("run() has moved the plant since begin(): call begin() to start again");
+    if (stepping->sample.done) throw std::logic_error("the run has ended: call begin() to start again");
     SteppedSample& s = stepping->sample;
     const double t1 = double(s.k + 1) / scenario.control_rate_hz;
     if (!fail(s.result, s.t_s, stepping->saturation.update(s.t_s, command)) ||

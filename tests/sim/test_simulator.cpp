@@ -8,6 +8,8 @@
 
 #include <fcntl.h>
 #include <malloc.h>
+#include <stdexcept>
+#include <string>
 #include <unistd.h>
 
 namespace {
@@ -309,6 +311,34 @@ TEST(SimCore, SteppedRunWithTheScenarioControllerIsRun) {
   // AND stepping past the end is refused; begin() starts over from the initial state
   EXPECT_THROW(sim.advance(controller.output()), std::logic_error);
   EXPECT_EQ(sim.begin().state.pack(), s.initial_state.pack());
+}
+
+TEST(SimCore, RunBetweenBeginAndAdvanceEndsTheSteppedRun) {
+  // GIVEN a stepped run two periods in, with rotors that hold the state away from the initial one
+  Scenario s = short_disturbed(0.05);
+  Simulator sim(s);
+  bioquad::CascadeOutput<double> hover;
+  hover.mixer.rotor_speed_radps = Vec4<double>::Constant(300);
+  sim.begin();
+  sim.advance(hover);
+  const PlantState<double> stepped_k2 = sim.advance(hover).state;
+  // WHEN run() flies the whole scenario on the same simulator
+  Recorder rec;
+  ASSERT_EQ(sim.run(rec).status, RunStatus::complete);
+  // THEN advance() refuses to go on from run()'s end state, and names why
+  try {
+    sim.advance(hover);
+    ADD_FAILURE() << "advance() after run() did not throw";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("run()"), std::string::npos) << e.what();
+  }
+  // AND begin() starts over: the same two periods give the same state, bit for bit
+  EXPECT_EQ(sim.begin().state.pack(), s.initial_state.pack());
+  sim.advance(hover);
+  EXPECT_EQ(sim.advance(hover).state.pack(), stepped_k2.pack());
+  // AND before any begin(), advance() is refused too
+  Simulator fresh(s);
+  EXPECT_THROW(fresh.advance(hover), std::logic_error);
 }
 
 TEST(SimCore, SteppedRunEndsOnASafetyLimit) {

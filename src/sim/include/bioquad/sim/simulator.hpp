@@ -149,7 +149,8 @@ class Simulator {
   /// integrator, disturbance segments and sensor noise as run(), and returns sample k+1. The safety limits
   /// are checked as run() checks them: the state's at each sample reached, the saturation time on each
   /// command given (the command at the last sample, which run() also checks, is never given). advance()
-  /// after the run ended throws std::logic_error.
+  /// throws std::logic_error before begin(), after the run ended, and after a run() since begin() (run()
+  /// starts from the initial state and leaves the plant at its own end); begin() starts over.
   const SteppedSample& begin();
   const SteppedSample& advance(const CascadeOutput<double>& command);
 
