@@ -4,6 +4,8 @@
 // precision, and [P] Eq. (8)'s exact step written independently as a first-order response.
 #include <gtest/gtest.h>
 
+#include "scalars.hpp"
+
 #include <bioquad/shunting.hpp>
 #include <cmath>
 
@@ -28,6 +30,6 @@ template <typename Scalar> Scalar shunting_by_hand(Scalar A, Scalar B, Scalar D,
   return E_inf + (E0 - E_inf) * std::exp(-lambda * h);
 }
 
-using Scalars = ::testing::Types<float, double>;
+using Scalars = bioquad::test::Scalars;
 
 }  // namespace bioquad::hand

@@ -1,6 +1,8 @@
 // aero.hpp: rotor drag (Faessler et al. 2018, thrust-scaled) and quadratic body drag, in a wind.
 #include <gtest/gtest.h>
 
+#include "scalars.hpp"
+
 #include <bioquad/aero.hpp>
 #include <random>
 
@@ -25,7 +27,7 @@ template <typename Scalar> class AeroTest : public ::testing::Test {
   }
   static Scalar tol() { return std::is_same_v<Scalar, float> ? Scalar(1e-5) : Scalar(1e-12); }
 };
-using Scalars = ::testing::Types<float, double>;
+using Scalars = bioquad::test::Scalars;
 TYPED_TEST_SUITE(AeroTest, Scalars);
 
 TYPED_TEST(AeroTest, OffByDefaultEqualsStillAirBitForBit) {

@@ -4,6 +4,8 @@
 // a constant disturbance.
 #include <gtest/gtest.h>
 
+#include "scalars.hpp"
+
 #include <random>
 
 #include <bioquad/bioquad.hpp>
@@ -18,7 +20,7 @@ template <typename Scalar> class BioIntegralTest : public ::testing::Test {
   BioIntegralParams<Scalar> prm;
   static Scalar tol() { return std::is_same_v<Scalar, float> ? Scalar(2e-5) : Scalar(1e-12); }
 };
-using Scalars = ::testing::Types<float, double>;
+using Scalars = bioquad::test::Scalars;
 TYPED_TEST_SUITE(BioIntegralTest, Scalars);
 
 TYPED_TEST(BioIntegralTest, ObserverStepMatchesTheClosedFormOfTheUndecayedShuntingNeuron) {

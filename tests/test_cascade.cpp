@@ -3,6 +3,8 @@
 // pair beside [P]'s tracking at firmware rates; bbi's disturbance target on [P]'s staircase.
 #include <gtest/gtest.h>
 
+#include "scalars.hpp"
+
 #include <cstring>
 #include <limits>
 
@@ -13,7 +15,7 @@ namespace {
 using namespace bioquad;
 
 template <typename Scalar> class CascadeTest : public ::testing::Test {};
-using Scalars = ::testing::Types<float, double>;
+using Scalars = bioquad::test::Scalars;
 TYPED_TEST_SUITE(CascadeTest, Scalars);
 
 template <typename S> bool same_bits(const Vec4<S>& a, const Vec4<S>& b) { return std::memcmp(a.data(), b.data(), sizeof(S) * 4) == 0; }

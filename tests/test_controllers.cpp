@@ -2,6 +2,8 @@
 // cascade: all-zero case, input rejection, the bio variants' bounds, and closed-loop convergence.
 #include <gtest/gtest.h>
 
+#include "scalars.hpp"
+
 #include <random>
 
 #include "closed_loop.hpp"
@@ -16,7 +18,7 @@ template <typename Scalar> class ControllerTest : public ::testing::Test {
   Scalar dt() const { return Scalar(1) / preset.control_rate_hz; }
   static Scalar tol() { return std::is_same_v<Scalar, float> ? Scalar(1e-4) : Scalar(1e-10); }
 };
-using Scalars = ::testing::Types<float, double>;
+using Scalars = bioquad::test::Scalars;
 TYPED_TEST_SUITE(ControllerTest, Scalars);
 
 template <typename Scalar> ReferenceSample<Scalar> reference_at_origin() { return {}; }
@@ -216,35 +218,46 @@ TYPED_TEST(ControllerTest, ConventionalBacksteppingJumpsAndBioBacksteppingDoesNo
   }
 }
 
-TYPED_TEST(ControllerTest, EveryPairConvergesToAHoverStep) {
-  using S = TypeParam;
-  // GIVEN a 1 m step in each axis from rest WHEN each pair flies 20 s on the plant THEN it settles on it.
-  Hover<S> target;
-  target.p_W = {S(1), S(-1), S(1)};
-  for (const auto& named : controller_kinds) {
-    const auto r = test::run_closed_loop<S>(named.kind, this->preset, target, PlantState<S>{}, S(20), S(test::test_rate_hz(named.kind)),
+// The closed-loop flights of every pair: one test per pair (ctest runs them side by side), named by the pair.
+class EveryPair : public ::testing::TestWithParam<std::size_t> {
+ protected:
+  const NamedControllerKind& named() const { return controller_kinds[GetParam()]; }
+};
+std::string pair_test_name(const ::testing::TestParamInfo<std::size_t>& info) {
+  std::string name = controller_kinds[info.param].name;
+  for (char& c : name) c = c == '-' ? '_' : c;
+  return name;
+}
+INSTANTIATE_TEST_SUITE_P(ClosedLoop, EveryPair, ::testing::Range<std::size_t>(0, std::size(controller_kinds)), pair_test_name);
+
+TEST_P(EveryPair, ConvergesToAHoverStep) {
+  // GIVEN a 1 m step in each axis from rest WHEN the pair flies 20 s on the plant THEN it settles on it.
+  test::for_each_scalar(test::Scalars{}, [&](auto scalar) {
+    using S = decltype(scalar);
+    const auto preset = paper_preset<S>();
+    Hover<S> target;
+    target.p_W = {S(1), S(-1), S(1)};
+    const auto r = test::run_closed_loop<S>(named().kind, preset, target, PlantState<S>{}, S(20), S(test::test_rate_hz(named().kind)),
                                             S(15), [](S) { return Vec3<S>::Zero(); });
-    ASSERT_TRUE(r.finite) << named.name;
-    EXPECT_LT(r.final_error_m, S(0.05)) << named.name;
-    EXPECT_LT(r.max_tilt_rad, S(0.6)) << named.name;
-    EXPECT_LT(r.final_state.w_B.norm(), S(0.05)) << named.name;
-  }
+    ASSERT_TRUE(r.finite) << named().name;
+    EXPECT_LT(r.final_error_m, S(0.05)) << named().name;
+    EXPECT_LT(r.max_tilt_rad, S(0.6)) << named().name;
+    EXPECT_LT(r.final_state.w_B.norm(), S(0.05)) << named().name;
+  });
 }
 
-TEST(ClosedLoop, EveryPairTracksThePaperHelix) {
-  // [P] Sec. 4.1 at each pair's test rate (test_rate_hz): from [0, 0, -8] at rest, 60 s.
+TEST_P(EveryPair, TracksThePaperHelix) {
+  // [P] Sec. 4.1 at the pair's test rate (test_rate_hz): from [0, 0, -8] at rest, 60 s.
   const auto preset = paper_preset<double>();
   Helix<double> helix;
   PlantState<double> x0;
   x0.p_W = {0, 0, -8};
-  for (const auto& named : controller_kinds) {
-    const auto r = test::run_closed_loop<double>(named.kind, preset, helix, x0, 60.0, test::test_rate_hz(named.kind), 30.0,
-                                                 [](double) { return Vec3<double>::Zero(); });
-    ASSERT_TRUE(r.finite) << named.name;
-    EXPECT_LT(r.rms_error_after_m, 0.02) << named.name;
-    EXPECT_LT(r.final_error_m, 0.01) << named.name;
-    EXPECT_LT(r.max_tilt_rad, preset.controller.position.max_tilt_rad + 0.05) << named.name;
-  }
+  const auto r = test::run_closed_loop<double>(named().kind, preset, helix, x0, 60.0, test::test_rate_hz(named().kind), 30.0,
+                                               [](double) { return Vec3<double>::Zero(); });
+  ASSERT_TRUE(r.finite) << named().name;
+  EXPECT_LT(r.rms_error_after_m, 0.02) << named().name;
+  EXPECT_LT(r.final_error_m, 0.01) << named().name;
+  EXPECT_LT(r.max_tilt_rad, preset.controller.position.max_tilt_rad + 0.05) << named().name;
 }
 
 TEST(ClosedLoop, SignSlidingModeChattersAndTheOthersDoNot) {

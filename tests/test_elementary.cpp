@@ -3,6 +3,8 @@
 // ranges the library uses and past the fallback boundaries; identities; signed zeros, Inf and NaN.
 #include <gtest/gtest.h>
 
+#include "scalars.hpp"
+
 #include <bioquad/elementary.hpp>
 #include <bioquad/types.hpp>
 #include <cmath>
@@ -56,7 +58,7 @@ template <typename S> void report(const char* what, double worst) {
 }
 
 template <typename S> class ElementaryTest : public ::testing::Test {};
-using Scalars = ::testing::Types<float, double>;
+using Scalars = bioquad::test::Scalars;
 TYPED_TEST_SUITE(ElementaryTest, Scalars);
 
 /// Largest ulp error of sin and cos over n uniform samples of [lo, hi].

@@ -2,6 +2,8 @@
 // delayed samples (Bar-Shalom et al. 2001; Larsen et al. 1998), and the estimator in closed loop.
 #include <gtest/gtest.h>
 
+#include "scalars.hpp"
+
 #include <bioquad/controllers.hpp>
 #include <bioquad/estimator.hpp>
 #include <bioquad/presets.hpp>
@@ -31,7 +33,7 @@ template <typename Scalar> class EstimatorTest : public ::testing::Test {
     return bioquad::rotation_W_B(e).transpose() * Vec3<Scalar>(Scalar(0), Scalar(0), g);
   }
 };
-using Scalars = ::testing::Types<float, double>;
+using Scalars = bioquad::test::Scalars;
 TYPED_TEST_SUITE(EstimatorTest, Scalars);
 
 TYPED_TEST(EstimatorTest, EulerFromRotationInvertsRotation) {

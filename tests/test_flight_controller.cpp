@@ -3,6 +3,8 @@
 // untouched; reset() starts again from a fresh controller. Typed over float and double.
 #include <gtest/gtest.h>
 
+#include "scalars.hpp"
+
 #include <bioquad/flight_controller.hpp>
 #include <cstring>
 #include <limits>
@@ -17,7 +19,7 @@ namespace {
 using namespace bioquad;
 
 template <typename Scalar> class FlightControllerTest : public ::testing::Test {};
-using Scalars = ::testing::Types<float, double>;
+using Scalars = bioquad::test::Scalars;
 TYPED_TEST_SUITE(FlightControllerTest, Scalars);
 
 template <typename S> bool same_bits(const FlightOutput<S>& a, const Vec4<S>& w, const Wrench<S>& c) {

@@ -3,6 +3,8 @@
 // the frame adaptation; the feed-forward differences; the hat and vee maps of so3.hpp; input rejection.
 #include <gtest/gtest.h>
 
+#include "scalars.hpp"
+
 #include <bioquad/bioquad.hpp>
 
 namespace {
@@ -14,7 +16,7 @@ template <typename Scalar> class GeometricTest : public ::testing::Test {
   VehicleParams<Scalar> model;
   static Scalar tol() { return std::is_same_v<Scalar, float> ? Scalar(2e-5) : Scalar(1e-12); }
 };
-using Scalars = ::testing::Types<float, double>;
+using Scalars = bioquad::test::Scalars;
 TYPED_TEST_SUITE(GeometricTest, Scalars);
 
 template <typename S> Mat3<S> rot(S angle, const NoDeduce<Vec3<S>>& axis) {

@@ -4,6 +4,8 @@
 // Typed over float and double.
 #include <gtest/gtest.h>
 
+#include "scalars.hpp"
+
 #include <bioquad/bioquad.hpp>
 #include <cmath>
 
@@ -15,7 +17,7 @@ template <typename Scalar> class IndiTest : public ::testing::Test {
  protected:
   static Scalar tol() { return std::is_same_v<Scalar, float> ? Scalar(2e-5) : Scalar(1e-12); }
 };
-using Scalars = ::testing::Types<float, double>;
+using Scalars = bioquad::test::Scalars;
 TYPED_TEST_SUITE(IndiTest, Scalars);
 
 TYPED_TEST(IndiTest, StepMatchesHandComputedFiltersAndIncrement) {

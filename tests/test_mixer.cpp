@@ -2,6 +2,8 @@
 // (roll/pitch kept longest, then thrust, then yaw).
 #include <gtest/gtest.h>
 
+#include "scalars.hpp"
+
 #include <bioquad/mixer.hpp>
 #include <random>
 
@@ -83,7 +85,7 @@ template <typename Scalar> class MixerTest : public ::testing::Test {
     return false;
   }
 };
-using Scalars = ::testing::Types<float, double>;
+using Scalars = bioquad::test::Scalars;
 TYPED_TEST_SUITE(MixerTest, Scalars);
 
 // ---------------------------------------------------------------------------------------------------------

@@ -3,6 +3,8 @@
 #define EIGEN_RUNTIME_NO_MALLOC
 #include <gtest/gtest.h>
 
+#include "scalars.hpp"
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -44,7 +46,7 @@ namespace {
 using namespace bioquad;
 
 template <typename Scalar> class NoHeapTest : public ::testing::Test {};
-using Scalars = ::testing::Types<float, double>;
+using Scalars = bioquad::test::Scalars;
 TYPED_TEST_SUITE(NoHeapTest, Scalars);
 
 TYPED_TEST(NoHeapTest, CascadeStepPlantAndMixerDoNotAllocate) {

@@ -3,6 +3,8 @@
 // conservation laws), not against the formulas of the headers.
 #include <gtest/gtest.h>
 
+#include "scalars.hpp"
+
 #include <bioquad/plant.hpp>
 #include <cstring>
 #include <random>
@@ -85,7 +87,7 @@ template <typename Scalar> class PlantTest : public ::testing::Test {
     return bioquad::derivative(veh, mixer, x, u);
   }
 };
-using Scalars = ::testing::Types<float, double>;
+using Scalars = bioquad::test::Scalars;
 TYPED_TEST_SUITE(PlantTest, Scalars);
 
 // ---------------------------------------------------------------------------------------------------------

@@ -3,6 +3,8 @@
 // Each step against values computed by hand or by an independent formula in the test.
 #include <gtest/gtest.h>
 
+#include "scalars.hpp"
+
 #include <bioquad/bioquad.hpp>
 
 namespace {
@@ -14,7 +16,7 @@ template <typename Scalar> class Px4Test : public ::testing::Test {
   VehicleParams<Scalar> model;
   static Scalar tol() { return std::is_same_v<Scalar, float> ? Scalar(2e-5) : Scalar(1e-12); }
 };
-using Scalars = ::testing::Types<float, double>;
+using Scalars = bioquad::test::Scalars;
 TYPED_TEST_SUITE(Px4Test, Scalars);
 
 template <typename S> Mat3<S> rot(S angle, const NoDeduce<Vec3<S>>& axis) {

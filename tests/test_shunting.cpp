@@ -1,6 +1,8 @@
 // [P] Eq. (8): the shunting model, its exact held-input step and its continuous derivative.
 #include <gtest/gtest.h>
 
+#include "scalars.hpp"
+
 #include <bioquad/shunting.hpp>
 #include <cmath>
 #include <limits>
@@ -21,7 +23,7 @@ template <typename Scalar> class ShuntingTest : public ::testing::Test {
                                                                   Vec3<Scalar>(Scalar(1), Scalar(0.8), Scalar(1.8)));
   static Scalar tol() { return std::is_same_v<Scalar, float> ? Scalar(2e-5) : Scalar(1e-12); }
 };
-using Scalars = ::testing::Types<float, double>;
+using Scalars = bioquad::test::Scalars;
 TYPED_TEST_SUITE(ShuntingTest, Scalars);
 
 TYPED_TEST(ShuntingTest, StepMatchesClosedFormResponse) {
