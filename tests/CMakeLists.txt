@@ -1,19 +1,35 @@
 find_package(GTest 1.10 REQUIRED)
 include(GoogleTest)
 
+# The typed tests run over float and double (tests/scalars.hpp); the sanitizer build (CMakePresets.json
+# "asan") runs them in double only, which halves its compile time; the release build runs both.
+option(BIOQUAD_TEST_DOUBLE_ONLY "Typed tests in double only (tests/scalars.hpp)" OFF)
+
+# The unit tests that fly no closed loop (marked UNIT) run in about a second at any optimisation level: the
+# sanitizer build compiles them with these flags (-O0, a third faster to compile than its -O1).
+set(BIOQUAD_UNIT_TEST_FLAGS "" CACHE STRING "Extra compile flags of the UNIT tests (the asan preset: -O0)")
+separate_arguments(bioquad_unit_test_flags UNIX_COMMAND "${BIOQUAD_UNIT_TEST_FLAGS}")
+
 # One executable per area; every test case registered with ctest.
 function(bioquad_add_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(arg "UNIT" "" "" ${ARGN})
+  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE bioquad::bioquad bioquad_warnings GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  if(BIOQUAD_TEST_DOUBLE_ONLY)
+    target_compile_definitions(${name} PRIVATE BIOQUAD_TEST_DOUBLE_ONLY=1)
+  endif()
+  if(arg_UNIT)
+    target_compile_options(${name} PRIVATE ${bioquad_unit_test_flags})
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-bioquad_add_test(test_shunting test_shunting.cpp)
-bioquad_add_test(test_elementary test_elementary.cpp)
+bioquad_add_test(test_shunting UNIT test_shunting.cpp)
+bioquad_add_test(test_elementary UNIT test_elementary.cpp)
 # Which functions elementary::chosen gives double: the build's setting (the option BIOQUAD_ELEMENTARY_DOUBLE),
 # and once more with the define set, so both choices are checked in every build (docs/paper-notes.md C19).
-bioquad_add_test(test_elementary_choice test_elementary_choice.cpp)
+bioquad_add_test(test_elementary_choice UNIT test_elementary_choice.cpp)
 if(BIOQUAD_ELEMENTARY_DOUBLE)
   target_compile_definitions(test_elementary_choice PRIVATE BIOQUAD_TEST_EXPECT_OWN_DOUBLE=1)
 else()
@@ -23,31 +39,31 @@ add_executable(test_elementary_choice_own test_elementary_choice.cpp)
 target_link_libraries(test_elementary_choice_own PRIVATE bioquad::bioquad bioquad_warnings GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_elementary_choice_own PRIVATE BIOQUAD_ELEMENTARY_DOUBLE=1 BIOQUAD_TEST_EXPECT_OWN_DOUBLE=1)
 gtest_discover_tests(test_elementary_choice_own TEST_PREFIX "own." DISCOVERY_TIMEOUT 60)
-bioquad_add_test(test_plant test_plant.cpp)
-bioquad_add_test(test_mixer test_mixer.cpp)
+bioquad_add_test(test_plant UNIT test_plant.cpp)
+bioquad_add_test(test_mixer UNIT test_mixer.cpp)
 bioquad_add_test(test_controllers test_controllers.cpp)
-bioquad_add_test(test_hand_filters test_hand_filters.cpp)
-bioquad_add_test(test_hand_rate test_hand_rate.cpp)
-bioquad_add_test(test_hand_computed test_hand_computed.cpp)
+bioquad_add_test(test_hand_filters UNIT test_hand_filters.cpp)
+bioquad_add_test(test_hand_rate UNIT test_hand_rate.cpp)
+bioquad_add_test(test_hand_computed UNIT test_hand_computed.cpp)
 bioquad_add_test(test_float_smoothness test_float_smoothness.cpp)
-bioquad_add_test(test_geometric_control test_geometric_control.cpp)
-bioquad_add_test(test_px4_control test_px4_control.cpp)
-bioquad_add_test(test_bio_integral_control test_bio_integral_control.cpp)
+bioquad_add_test(test_geometric_control UNIT test_geometric_control.cpp)
+bioquad_add_test(test_px4_control UNIT test_px4_control.cpp)
+bioquad_add_test(test_bio_integral_control UNIT test_bio_integral_control.cpp)
 bioquad_add_test(test_indi test_indi.cpp)
 bioquad_add_test(test_cascade test_cascade.cpp)
-bioquad_add_test(test_aero test_aero.cpp)
-bioquad_add_test(test_estimator test_estimator.cpp)
-bioquad_add_test(test_no_heap test_no_heap.cpp)
+bioquad_add_test(test_aero UNIT test_aero.cpp)
+bioquad_add_test(test_estimator UNIT test_estimator.cpp)
+bioquad_add_test(test_no_heap UNIT test_no_heap.cpp)
 # The flight-controller interface, with a translation unit in plain C (C99) that drives it.
 enable_language(C)
-bioquad_add_test(test_flight_controller test_flight_controller.cpp flight_controller_c.c)
+bioquad_add_test(test_flight_controller UNIT test_flight_controller.cpp flight_controller_c.c)
 set_source_files_properties(flight_controller_c.c PROPERTIES COMPILE_OPTIONS "-std=c99")
 target_link_options(test_no_heap PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
 
 # The firmware configuration: float, no exceptions, no RTTI, EIGEN_NO_MALLOC; runs a full cascade step.
 add_executable(test_firmware_config firmware/firmware_config.cpp)
 target_link_libraries(test_firmware_config PRIVATE bioquad::bioquad bioquad_warnings)
-target_compile_options(test_firmware_config PRIVATE -fno-exceptions -fno-rtti)
+target_compile_options(test_firmware_config PRIVATE -fno-exceptions -fno-rtti ${bioquad_unit_test_flags})
 add_test(NAME firmware_config COMMAND test_firmware_config)
 
 # The installed package and add_subdirectory() both work for an outside project.
@@ -55,6 +71,8 @@ add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
                  -DGENERATOR=${CMAKE_GENERATOR} -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/consumer_test.cmake)
+# A Release build of its own, with none of this build's flags: not run again under the asan preset.
+set_tests_properties(install_consumer PROPERTIES LABELS "no_asan")
 
 # The example flies its step and checks its own result.
 if(TARGET bioquad_example_hover)

@@ -128,6 +128,9 @@ set_tests_properties(plot_disturbed_overlay PROPERTIES SKIP_RETURN_CODE 77
 # plot.py's own tests on synthetic CSVs.
 add_test(NAME plot_script COMMAND ${bioquad_needs} matplotlib,numpy ${PROJECT_SOURCE_DIR}/tests/python/test_plot.py)
 set_tests_properties(plot_script PROPERTIES SKIP_RETURN_CODE 77)
+# The plots and the campaign report run Python on CSVs only, no code of this build: not run again under asan.
+set_tests_properties(plot_undisturbed_bb-bsmc plot_disturbed_bb-bsmc plot_disturbed_overlay plot_script
+                     campaign_slice_report PROPERTIES LABELS "no_asan")
 
 # The measurement tool behind docs/simulator.md still runs (a tiny sweep).
 add_test(NAME sim_cvode_bench_smoke COMMAND bioquad_cvode_bench --duration 0.01)
