@@ -143,11 +143,20 @@ if(BIOQUAD_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+# The Python package's tests run on the module this tree builds, or (BIOQUAD_PYTHON_TESTS_INSTALLED) on
+# the package pip installed into the tests' Python: scripts/test.sh builds the package once, with pip.
+option(BIOQUAD_PYTHON_TESTS_INSTALLED "Run the Python package's tests on the bioquad pip installed in the tests' Python (BIOQUAD_BUILD_PYTHON off)" OFF)
 if(BIOQUAD_BUILD_PYTHON)
   if(NOT BIOQUAD_BUILD_SIM)
     message(FATAL_ERROR "bioquad: BIOQUAD_BUILD_PYTHON needs BIOQUAD_BUILD_SIM (the module wraps the simulator)")
   endif()
+  if(BIOQUAD_PYTHON_TESTS_INSTALLED)
+    message(FATAL_ERROR "bioquad: BIOQUAD_PYTHON_TESTS_INSTALLED tests the installed package: turn BIOQUAD_BUILD_PYTHON off")
+  endif()
   add_subdirectory(python)  # after tests/: enable_testing() comes first
+elseif(BIOQUAD_PYTHON_TESTS_INSTALLED AND BIOQUAD_BUILD_TESTS AND BIOQUAD_BUILD_SIM)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter)
+  add_subdirectory(python/tests)
 endif()
 
 if(BIOQUAD_BUILD_BENCHMARKS)

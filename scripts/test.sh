@@ -7,7 +7,8 @@
 # ASan-instrumented extension cannot load into an uninstrumented interpreter). Before the suite, the
 # Python package is installed into .venv and built as a wheel (scripts/install_python.sh). Extra
 # arguments go to both ctest runs. Exits with the first failing status. The sanitizer build keeps line
-# tables only (-g1: about 40 % less compile time than -g) and drops [[gnu::flatten]] (src/sim/plant_model.hpp).
+# tables only (-g1: about 40 % less compile time than -g), drops [[gnu::flatten]] (src/sim/plant_model.hpp)
+# and builds the typed tests in double only (tests/scalars.hpp); docs/testing.md says what each run leaves out.
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -27,7 +28,10 @@ bash scripts/setup.sh --test
 phase setup
 # The Crazyflie firmware's sources beside the clone, when there: its targets and tests (cmake/crazyflie.cmake).
 cf=../shared/vendor/crazyflie-firmware; cf_args=(); [ -d "$cf" ] && cf_args=(-DFETCHCONTENT_SOURCE_DIR_CRAZYFLIE_FIRMWARE="$(cd "$cf" && pwd)")
-cmake --preset release "${cf_args[@]}"
+# The Python module is built once, by pip (scripts/install_python.sh), and its tests run on that install;
+# the benchmarks build in their own tree (scripts/bench.sh).
+cmake --preset release "${cf_args[@]}" -DBIOQUAD_BUILD_PYTHON=OFF -DBIOQUAD_PYTHON_TESTS_INSTALLED=ON \
+  -DBIOQUAD_BUILD_BENCHMARKS=OFF
 cmake --build --preset release
 phase "release build"
 bash scripts/install_python.sh --wheel

@@ -218,7 +218,11 @@ def test_the_stubs_type_array_likes_and_arrays(tmp_path):
     pytest.importorskip("mypy")
     stubs = Path(bioquad.__file__).parent
     assert (stubs / "_core.pyi").is_file()
-    env = dict(os.environ, MYPYPATH=str(stubs.parent))
+    # The package assembled in a build tree is found through MYPYPATH; an installed one mypy finds by itself
+    # (it refuses site-packages in MYPYPATH).
+    env = dict(os.environ)
+    if "site-packages" not in stubs.parts:
+        env["MYPYPATH"] = str(stubs.parent)
 
     def mypy(code):
         f = tmp_path / "example.py"
