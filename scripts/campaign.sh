@@ -8,9 +8,10 @@
 #                                       estimates the run time)
 #   LIMITS_ONLY=1 scripts/campaign.sh   only the both-ways block of docs/campaign.md ("Both sets of limits"):
 #                                       the pairs whose own limits differ from the common set, the campaign's
-#                                       flights at their own and at the common limits (scripts/campaign_doc.py
-#                                       limits), spliced into docs/campaign.md (LIMITS_SHARD, default 1/1, flies
-#                                       a part of the flights; the block says which)
+#                                       flights at their own and at the common limits, and px4 at PX4's own
+#                                       loop rates (scripts/campaign_doc.py limits), spliced into docs/campaign.md
+#                                       (LIMITS_SHARD, default 1/1, flies a part of the flights; the block says
+#                                       which)
 #   LOSSES_ONLY=1 LOSSES_SHARD=1/50 scripts/campaign.sh
 #                                       only the losses block ("Which limit binds in the flights that fail"):
 #                                       that shard of the campaign into OUT_DIR/losses.csv, spliced into

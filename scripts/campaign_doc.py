@@ -4,8 +4,10 @@ throughput (drone-steps per second: control samples flown, summed over the rows,
 time); `splice` writes the table and those figures into docs/campaign.md between <!-- campaign:begin -->
 and <!-- campaign:end -->; `losses` says, per pair, which limit binds in the flights that fail
 (between <!-- campaign-losses:begin --> and <!-- campaign-losses:end -->); `limits` flies the campaign's pairs whose own limits differ from the common set
-(docs/controllers.md, "Limits") both ways, at their own limits and at the common limits, the same flights,
-and writes the side-by-side table between <!-- campaign-limits:begin --> and <!-- campaign-limits:end -->."""
+(docs/controllers.md, "Limits"; a pair's position law is the first part of its name) both ways, at their own
+limits and at the common limits, and the pairs whose every loop has rates of its own (px4) at those loop
+rates too, the same flights, and writes the side-by-side table between <!-- campaign-limits:begin --> and
+<!-- campaign-limits:end -->."""
 import argparse
 import json
 import math
@@ -109,40 +111,71 @@ def flight_scenario(campaign, spec, controller):
     return tomllib.loads(out)
 
 
+WAYS = ("own", "common", "rates")  # own limits; the common limits; own limits at the source's own loop rates
+
+
 def limits_specs(a):
-    """Two campaign files in a.out_dir: the spec's pairs whose limits differ, at their own limits and at the
-    common limits (a `fixed` [[vary]] per key, added last: every earlier draw of each flight is unchanged).
-    Returns {way: path}, or {} when no pair differs."""
+    """Campaign files in a.out_dir, each with a `fixed` [[vary]] per changed key added last (every earlier draw
+    of each flight is unchanged): the spec's pairs whose limits differ from the common set at their own limits
+    ("own") and at the common limits ("common"), and the pairs whose every loop has rates of its own
+    (scripts/limits.py) at their own limits and those loop rates ("rates"). Returns ({way: path},
+    {pair: flight 0's scenario}, {way: [pairs]}); ({}, {}, {}) when no pair differs."""
     text = open(a.spec).read()
     spec = tomllib.loads(text)
     names = [c if isinstance(c, str) else c["name"] for c in spec["controllers"]]
-    scen = {c: flight_scenario(a.campaign, a.spec, c) for c in names if c in limits.OWN_TABLES}
+    scen = {c: flight_scenario(a.campaign, a.spec, c) for c in names if limits.has_own_table(c)}
     differ = [c for c in names if c in scen and limits.limits_of(scen[c], c) != limits.common_limits(scen[c])]
-    if not differ:
-        return {}, {}
-    entries = [c for c in spec["controllers"] if (c if isinstance(c, str) else c["name"]) in differ]
-    listed = ", ".join(f'"{c}"' if isinstance(c, str) else
-                       "{ name = " + f'"{c["name"]}", control_rate_hz = {c["control_rate_hz"]!r}' + " }" for c in entries)
+    rated = [c for c in names if c in scen and limits.own_loop_rates(c)]
+    if not differ and not rated:
+        return {}, {}, {}
     base = (Path(a.spec).parent / spec["scenario"]).resolve() if spec["scenario"].endswith(".toml") else spec["scenario"]
-    body = re.sub(r"^controllers = \[.*?^\]\n", lambda _: f"controllers = [{listed}]\n", text, count=1, flags=re.S | re.M)
-    body = re.sub(r'^scenario = "[^"]*"', lambda _: f'scenario = "{base}"', body, count=1, flags=re.M)
+
+    def fixed(key, value, why):
+        return f'\n[[vary]]  # {why} (scripts/limits.py)\nkey = "{key}"\ndistribution = "fixed"\nvalue = {value}\n'
+
+    def entry(c, rate=None):
+        if rate is None and isinstance(c, str):
+            return f'"{c}"'
+        name = c if isinstance(c, str) else c["name"]
+        return "{ name = " + f'"{name}", control_rate_hz = {rate if rate is not None else c["control_rate_hz"]!r}' + " }"
+    by_name = {(c if isinstance(c, str) else c["name"]): c for c in spec["controllers"]}
+    plan = {}
+    if differ:
+        plan["own"] = (", ".join(entry(by_name[c]) for c in differ), "")
+        sets = dict.fromkeys(kv for c in differ for kv in limits.common_sets(scen[c], c))  # pairs may share a table
+        plan["common"] = (plan["own"][0], "".join(fixed(*kv.split("=", 1), "the common limits") for kv in sets))
+    if rated:
+        rates = {tuple(sorted(limits.own_loop_rates(c).items())) for c in rated}
+        if len(rates) != 1:  # one campaign file flies one set of loop rates
+            raise SystemExit(f"campaign_doc.py: error: pairs {rated} have different own loop rates")
+        r = limits.own_loop_rates(rated[0])
+        plan["rates"] = (", ".join(entry(by_name[c], r["control_rate_hz"]) for c in rated),
+                         "".join(fixed(f"controller.{k}", r[k], "the source's own loop rates")
+                                 for k in ("attitude_rate_hz", "position_rate_hz")))
     os.makedirs(a.out_dir, exist_ok=True)
     paths = {}
-    for way in ("own", "common"):
-        extra = ""
-        if way == "common":
-            for c in differ:
-                for kv in limits.common_sets(scen[c], c):
-                    key, value = kv.split("=", 1)
-                    extra += f'\n[[vary]]  # the common limits (scripts/limits.py)\nkey = "{key}"\ndistribution = "fixed"\nvalue = {value}\n'
+    for way, (listed, extra) in plan.items():
+        body = re.sub(r"^controllers = \[.*?^\]\n", lambda _: f"controllers = [{listed}]\n", text, count=1,
+                      flags=re.S | re.M)
+        body = re.sub(r'^scenario = "[^"]*"', lambda _: f'scenario = "{base}"', body, count=1, flags=re.M)
         path = os.path.join(a.out_dir, f"{Path(a.spec).stem}-{way}.toml")
         named = re.sub(r'^name = "([^"]*)"', lambda m: f'name = "{m.group(1)}-limits-{way}"', body, count=1, flags=re.M)
-        open(path, "w").write(named + extra)
+        Path(path).write_text(named + extra)
         paths[way] = path
-    return paths, {c: scen[c] for c in differ}
+    flown = {"own": differ, "common": differ, "rates": rated}
+    return paths, {c: scen[c] for c in names if c in differ or c in rated}, {w: flown[w] for w in paths}
 
 
-def limits_table(rows_by_way, scen):
+def way_label(c, way, scen):
+    """The limits (and loop rates) `c` flies with in `way`: 'own: tilt 45°, ...', 'common: ...'."""
+    lim = limits.common_limits(scen) if way == "common" else limits.limits_of(scen, c)
+    label = ("common: " if way == "common" else "own: ") + limits.describe(lim)
+    rates = limits.own_loop_rates(c) if way == "rates" else None
+    return label + (f"; own loop rates: {limits.describe_rates(rates)}" if rates else
+                    f"; every loop at {scen['control_rate_hz']:g} Hz")
+
+
+def limits_table(rows_by_way, scen, flown):
     """The side-by-side table: per pair and way, the pass rate, faults, the metric and the time at each limit,
     split between the flights that pass and those that fail."""
     import campaign_report
@@ -151,9 +184,10 @@ def limits_table(rows_by_way, scen):
             " | ".join(f"{t} [s], median: passed / failed" for _, t in TIMES) + " |")
     lines = [head, "|" + "---|" * (7 + len(TIMES))]
     facts = []
+    loaded = {way: campaign_report.load_rows(path) for way, path in rows_by_way.items()}
     for c in scen:
-        for way in ("own", "common"):
-            meta, header, rows = campaign_report.load_rows(rows_by_way[way])
+        for way in (w for w in WAYS if c in flown.get(w, ())):
+            meta, header, rows = loaded[way]
             mine = [r for r in rows if r[header.index("controller")] == c]
             ok = [r for r in mine if r[header.index("pass")] == "true"]
             bad = [r for r in mine if r[header.index("pass")] != "true"]
@@ -165,17 +199,18 @@ def limits_table(rows_by_way, scen):
                 v = campaign_report.column(header, mine, key, of) if of else np.array([])
                 v = v[~np.isnan(v)]
                 return f"{np.median(v):.3g}" if v.size else "-"
-            lim = limits.limits_of(scen[c], c) if way == "own" else limits.common_limits(scen[c])
-            label = ("own: " if way == "own" else "common: ") + limits.describe(lim)
-            lines.append(f"| `{c}` | {label} | {len(mine)} | {100 * len(ok) / len(mine):.1f} % | {faults} | "
-                         f"{np.median(m):.4g} | {np.percentile(m, 95):.4g} | " +
+            lines.append(f"| `{c}` | {way_label(c, way, scen[c])} | {len(mine)} | {100 * len(ok) / len(mine):.1f} % | "
+                         f"{faults} | {np.median(m):.4g} | {np.percentile(m, 95):.4g} | " +
                          " | ".join(f"{med(k, ok)} / {med(k, bad)}" for k, _ in TIMES) + " |")
-            facts.append((c, way, len(ok), len(mine), len(bad)))
+            facts.append((c, way, len(ok), len(mine)))
     return "\n".join(lines), facts
 
 
+PHRASE = {"own": "at its own limits", "common": "at the common limits", "rates": "at its own limits and loop rates"}
+
+
 def limits_cmd(a):
-    paths, scen = limits_specs(a)
+    paths, scen, flown = limits_specs(a)
     if not paths:
         text = "No pair of the campaign has limits of its own: every pair flies at the common limits."
         rows_by_way = {}
@@ -192,11 +227,9 @@ def limits_cmd(a):
                 return r.returncode
             rows_by_way[way] = rows
             print(f"{spec}: {time.monotonic() - start:.0f} s", file=sys.stderr)
-        table, facts = limits_table(rows_by_way, scen)
-        by = {(c, w): (p, n, f) for c, w, p, n, f in facts}
-        said = " ".join(
-            f"`{c}` passes {by[c, 'own'][0]} of {by[c, 'own'][1]} flights at its own limits and {by[c, 'common'][0]} "
-            f"of {by[c, 'common'][1]} at the common limits." for c in scen)
+        table, facts = limits_table(rows_by_way, scen, flown)
+        said = " ".join(f"`{c}` passes " + ", ".join(f"{p} of {n} flights {PHRASE[w]}" for c2, w, p, n in facts if c2 == c)
+                        + "." for c in scen)
         text = (f"{table}\n\n{said} The times at each limit are per flight (the summary metrics of docs/simulator.md), "
                 f"their medians taken over the flights that pass and over those that fail (\"-\": none). Flown by "
                 f"`scripts/campaign.sh` (`campaign_doc.py limits`) at commit {a.commit}: shard {a.shard} of "
