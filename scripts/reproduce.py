@@ -589,6 +589,164 @@ def controllers_jobs(names, dumped):
     return jobs
 
 
+# PX4's own loop rates and command limits (docs/controllers.md, "Limits"): the pairs with PX4's position law,
+# logged at every control sample (the CSV holds the velocity and rate commands after PX4's clamps).
+AT_BOUND_REL = 1e-9  # a command within this relative distance of its bound is at it
+PX4_BLOCK = ("<!-- px4-command-limits:begin -->", "<!-- px4-command-limits:end -->")  # in docs/controllers.md
+
+
+def px4_law_pairs(names):
+    return [c for c in names if limits.position_law(c) == "px4"]
+
+
+def px4_ways(names, dumped):
+    """(controller, way, rate [Hz], --set settings) of the every-sample flights: each pair with PX4's position
+    law at its own and at the common limits, every loop at its control rate, and the pairs whose every loop is
+    PX4's at PX4's own loop rates (scripts/limits.py)."""
+    d = dumped["disturbed"]
+    out = []
+    for c in px4_law_pairs(names):
+        out += [(c, "own", controller_rate_hz(c), ()), (c, "common", controller_rate_hz(c), tuple(limits.common_sets(d, c)))]
+        rates = limits.own_loop_rates(c)
+        if rates:
+            outer = tuple(f"controller.{k}={rates[k]}" for k in ("attitude_rate_hz", "position_rate_hz"))
+            out.append((c, "rates", rates["control_rate_hz"], outer))
+            out.append((c, "outer", controller_rate_hz(c), outer))  # PX4's outer loop rates, the rate loop as compared
+    return out
+
+
+def px4_jobs(names, dumped):
+    return {("every", s, c, way): (s, c, r, None, True, r, sets, f"{way}_every")
+            for c, way, r, sets in px4_ways(names, dumped) for s in SCENARIOS}
+
+
+def command_limit_times(path, scenario, controller):
+    """(time with PX4's velocity command at one of its bounds, time with its rate command at one) [s] over a
+    CSV logged at every control sample; the rate's is None when the pair's attitude law is not PX4's."""
+    pos = scenario["controller"]["px4_position"]
+    w_max = scenario["controller"]["px4_attitude"]["max_rate_radps"] if controller.split("-")[-1] == "px4" else None
+    with open(path) as f:
+        lines = [line for line in f if not line.startswith("#")]
+    head = lines[0].strip().split(",")
+    i = {n: head.index(n) for n in ("t", "vx_c", "vy_c", "vz_c", "p_c", "q_c", "r_c")}
+    at = lambda x, bound: abs(x) >= bound * (1 - AT_BOUND_REL)
+    n_v = n_w = 0
+    ts = []
+    for line in lines[1:]:
+        v = [float(x) for x in line.split(",")[:max(i.values()) + 1]]
+        ts.append(v[i["t"]])
+        xy = (v[i["vx_c"]] ** 2 + v[i["vy_c"]] ** 2) ** 0.5
+        vz = v[i["vz_c"]]
+        n_v += at(xy, pos["max_speed_xy_mps"]) or (vz > 0 and at(vz, pos["max_climb_mps"])) or \
+            (vz < 0 and at(vz, pos["max_descent_mps"]))
+        if w_max:
+            n_w += any(at(v[i[k]], b) for k, b in zip(("p_c", "q_c", "r_c"), w_max))
+    dt = ts[1] - ts[0]
+    return n_v * dt, (n_w * dt if w_max else None)
+
+
+def px4_section(names, every, dumped):
+    """docs/results.md's subsection and docs/controllers.md's sentence: the pairs with PX4's position law at
+    PX4's own loop rates beside the comparison's, and how long PX4's velocity and rate command limits bind."""
+    d0 = dumped["disturbed"]
+    pos, att = d0["controller"]["px4_position"], d0["controller"]["px4_attitude"]
+    ways = px4_ways(names, dumped)
+    times = {(s, c, w): command_limit_times(every[s, c, w]["csv"], d0, c) for c, w, _, _ in ways for s in SCENARIOS}
+
+    def label(c, w, r):
+        lim = limits.common_limits(d0) if w == "common" else limits.limits_of(d0, c)
+        own_rates = limits.own_loop_rates(c)
+        loops = {"rates": f"PX4's loop rates: {limits.describe_rates(own_rates)}" if own_rates else "",
+                 "outer": f"PX4's outer loop rates (attitude {whole(own_rates['attitude_rate_hz'])} Hz, position "
+                          f"{whole(own_rates['position_rate_hz'])} Hz), rate loop at {whole(r)} Hz" if own_rates else ""
+                 }.get(w, f"every loop at {whole(r)} Hz")
+        return ("common: " if w == "common" else "own: ") + limits.describe(lim) + "; " + loops
+    def late(f, key):  # an after-the-transient metric: "—" for a flight that faulted before it
+        return "—" if f["status"] == "fault" and f["fault_t_s"] < TRANSIENT_S else cell(f, key)
+    head = ("| pair | scenario | limits and loop rates | RMS err after 20 s [m] | max err after 20 s [m] | tilt limit [s] | "
+            "rotors at limits [s] | velocity command at a bound [s] | rate command at a bound [s] | status |")
+    lines = [head, "|" + "---|" * 10]
+    for c, w, r, _ in ways:
+        for s in SCENARIOS:
+            f = every[s, c, w]
+            tv, tw = times[s, c, w]
+            lines.append(f"| `{c}` | {s} | {label(c, w, r)} | {late(f, 'rms_position_error_after_transient_m')} | "
+                         f"{late(f, 'max_position_error_after_transient_m')} | {fmt(f['metrics']['time_at_tilt_limit_s'])} | "
+                         f"{fmt(f['metrics']['time_at_rotor_limits_s'])} | {fmt(tv)} | "
+                         f"{'-' if tw is None else fmt(tw)} | {status(f)} |")
+    compared = {k: t for k, t in times.items() if k[2] in ("own", "common")}  # the flights the tables fly
+    v_max = max(t[0] for t in compared.values())
+    w_times = [t[1] for t in compared.values() if t[1] is not None]
+    w_max = max(w_times) if w_times else None
+    others = {k: t for k, t in times.items() if k not in compared and (t[0] > 0 or (t[1] or 0) > 0)}
+    bounds_v = (f"`max_speed_xy_mps` {fmt(pos['max_speed_xy_mps'])} m/s, `max_climb_mps` {fmt(pos['max_climb_mps'])} m/s, "
+                f"`max_descent_mps` {fmt(pos['max_descent_mps'])} m/s")
+    bounds_w = "`max_rate_radps` (" + ", ".join(f"{fmt(x * 180 / 3.141592653589793)}" for x in att["max_rate_radps"]) + ") deg/s"
+    flights = (f"{len(compared)} flights of the pairs with PX4's position law on [P]'s two scenarios at their own and "
+               f"at the common limits, every loop at its control rate (logged at every control sample: `docs/results.md`, "
+               f"\"PX4's own loop rates and command limits\")")
+
+    def binds(t, what, bounds):
+        if t == 0:
+            return (f"PX4's {what} limits ({bounds}) do not bind in any of them: no control sample has a command "
+                    f"at a bound, so with the limits removed these flights would be the same")
+        return f"PX4's {what} limits ({bounds}) bind for up to {fmt(t)} s of a flight"
+    if v_max == 0 and w_max == 0:
+        sentence = (f"In the {flights}, neither PX4's velocity command limits ({bounds_v}) nor its rate command limits "
+                    f"({bounds_w}) bind: no control sample has a command at a bound, so with them removed these flights "
+                    f"would be the same.")
+    else:
+        sentence = f"In the {flights}, " + binds(v_max, "velocity command", bounds_v) + "; " + (
+            binds(w_max, "rate command", bounds_w) if w_max is not None else "no pair flies PX4's rate command limits") + "."
+    if others:
+        sentence += " At other loop rates: " + "; ".join(
+            f"`{c}` {s} with {'PX4' if w == 'rates' else 'PX4 outer'} loop rates, velocity command at a bound "
+            f"{fmt(t[0])} s" + ("" if t[1] is None else f", rate command {fmt(t[1])} s") +
+            (f" of a flight that faults at t = {fmt(every[s, c, w]['fault_t_s'])} s" if every[s, c, w]["status"] == "fault" else "")
+            for (s, c, w), t in others.items()) + "."
+    text_rates = []
+    for c, w, r, _ in ways:
+        if w != "rates":
+            continue
+        rate_hz = limits.own_loop_rates(c)["control_rate_hz"]
+        bw = (d0["controller"]["px4_rate"]["k_p"][0] * d0["controller"]["px4_rate"]["torque_scale_Nm"][0] /
+              d0["controller"]["model"]["inertia_kgm2"][0])
+
+        def result(f):
+            if f["status"] == "fault":
+                m = f["metrics"]
+                return (f"faults at t = {fmt(f['fault_t_s'])} s ({f['fault_cause']}; rotors at their limits for "
+                        f"{fmt(m['time_at_rotor_limits_s'])} s, commanded tilt at its limit for {fmt(m['time_at_tilt_limit_s'])} s)")
+            return (f"reaches {late(f, 'rms_position_error_after_transient_m')} m RMS after 20 s (max "
+                    f"{late(f, 'max_position_error_after_transient_m')} m)")
+        for s in SCENARIOS:
+            text_rates.append(
+                f"{s.capitalize()}: at PX4's own loop rates `{c}` {result(every[s, c, 'rates'])}; with its outer loops at "
+                f"PX4's rates and the rate loop at {whole(controller_rate_hz(c))} Hz it {result(every[s, c, 'outer'])}; with "
+                f"every loop at {whole(controller_rate_hz(c))} Hz, as in the tables above, it {result(every[s, c, 'own'])}.")
+        text_rates.append(
+            f"PX4's rate P (`MC_ROLLRATE_P` {fmt(d0['controller']['px4_rate']['k_p'][0])}) acts on [P]'s vehicle through the "
+            f"torque scale (docs/controllers.md, \"PX4-style\"): a rate-loop bandwidth of {fmt(bw)} rad/s about x, "
+            f"so bandwidth times sample period is {fmt(bw / rate_hz)} at {whole(rate_hz)} Hz against {fmt(bw / controller_rate_hz(c))} "
+            f"at {whole(controller_rate_hz(c))} Hz. So the tables compare `{c}` with its rate loop at "
+            f"{whole(controller_rate_hz(c))} Hz, the rate every pair but [P]'s literal rate laws flies at.")
+    md = f"""### PX4's own loop rates and command limits
+
+Every pair with PX4's position law, logged at every control sample (the CSV's velocity and rate commands
+are PX4's after its clamps): at its own and at the common thrust-vector limits with every loop at its
+control rate, as in the tables above, and `px4`, whose every loop is PX4's, also at PX4's own loop rates
+(docs/controllers.md, "Limits"). A command is at a bound when it is within a relative {AT_BOUND_REL:g} of it;
+the rate command's bound applies only where the attitude law is PX4's ("-" otherwise).
+
+{chr(10).join(lines)}
+
+{' '.join(text_rates)}
+
+{sentence}
+"""
+    return md, sentence
+
+
 def logged_error(path):
     """(t, |P_d - P|) of every row of a trajectory CSV."""
     with open(path) as f:
@@ -718,7 +876,7 @@ def controllers_section(names, main, fw, ctl, cut, q, dumped):
     best = min(names, key=lambda c: rms("disturbed", c))
     best_other = min((c for c in names if not c.startswith("bbi-")), key=lambda c: rms("disturbed", c))
     bb_best = min((c for c in names if c.startswith("bb-")), key=lambda c: rms("disturbed", c))
-    integral = [c for c in names if c == "px4" or c.startswith("bbi-")]
+    integral = [c for c in names if limits.position_law(c) in ("px4", "bbi")]  # PX4's velocity integral, bbi's
     no_integral = [c for c in names if c not in integral]
     floor = min(rms("disturbed", c) for c in no_integral)
     holders = [c for c in names if rms("disturbed", c) <= HOLD_M]
@@ -755,10 +913,12 @@ control rate. Gains: [P] Table 2 for [P]'s laws, docs/controllers.md for the oth
 
 Limits (docs/controllers.md, "Limits"): in the two tables below every pair flies at its own defaults. For
 every pair but {", ".join(f"`{c}`" for c in differ) or "none"} those are the common set, [P]'s thrust-vector
-limits ({common}, paper-notes C4, C5). {", ".join(f"`{c}`" for c in differ)} keeps its source's
-({"; ".join(f"`{c}`: {limits.describe(limits.limits_of(d0, c))}" for c in differ)}), and flies at the common
+limits ({common}, paper-notes C4, C5). {", ".join(f"`{c}`" for c in differ)} {"keeps its source's" if len(differ) == 1 else "keep their sources'"}
+({"; ".join(f"`{c}`: {limits.describe(limits.limits_of(d0, c))}" for c in differ)}), and {"flies" if len(differ) == 1 else "fly"} at the common
 limits too in "The baselines at both sets of limits" below. Limits that only a baseline's own structure has
-(PX4's velocity-command, rate-command and integrator bounds, bbi's estimate bound) are the same in both runs.
+(PX4's velocity-command, rate-command and integrator bounds, bbi's estimate bound) are the same in both runs;
+how long PX4's command limits bind, and `px4` at PX4's own loop rates, are in "PX4's own loop rates and
+command limits" below.
 
 ### Undisturbed ([P] Sec. 4.1)
 
@@ -799,7 +959,7 @@ Under [P]'s staircase, with every pair at its own limits, the pairs within {HOLD
 {', '.join(f'`{c}`' for c in holders) or 'none'}; with every pair at the common limits, {', '.join(f'`{c}`' for c in holders_common) or 'none'}.
 At their own limits, the best pair is `{best}` ({fmt(rms('disturbed', best))} m); the best of the others is `{best_other}`
 ({fmt(rms('disturbed', best_other))} m), against {fmt(rms('disturbed', bb_best))} m for [P]'s best
-bio-inspired pair `{bb_best}`. Every pair without an integral term (all but `px4` and bbi){", each at the common limits," if not set(no_integral) & set(differ) else ""} ends at least {fmt(floor)} m off.
+bio-inspired pair `{bb_best}`. Every pair without an integral term (all but {", ".join(f"`{c}`" for c in integral if not c.startswith("bbi-"))} and bbi){", each at the common limits," if not set(no_integral) & set(differ) else ""} ends at least {fmt(floor)} m off.
 
 Does the outer loop set the disturbed error? {verdict(outer_sets)} (rule: within every position law the
 largest disturbed RMS error over its attitude laws is below {OUTER_SPREAD} times the smallest, while the best
@@ -810,9 +970,10 @@ The geometric controller `lee` tracks the undisturbed helix to {fmt(rms('undistu
 {HOLD_M} m radius, and {"below" if px4_d < floor else "not below"} the best pair without integral action
 ({fmt(floor)} m{", at the common limits" if not set(no_integral) & set(differ) else ""}); at the common limits it reaches
 {fmt(run('disturbed', 'px4', 'common' if 'px4' in differ else 'own')['metrics']['rms_position_error_after_transient_m'])} m
-(the section above says where and why). The largest step-to-step change of the velocity command is at least {fmt(jump_cb)} m/s for every
+(the section above says where and why; at PX4's own loop rates: "PX4's own loop rates and command limits"
+below). The largest step-to-step change of the velocity command is at least {fmt(jump_cb)} m/s for every
 CB pair (`|k_P e_P(0)|` = {fmt(q['kP_eP0'])} m/s: {"the same within " + fmt(100 * SAME_REL) + " % for every CB pair" if cb_is_gain else "**not** the same"}),
-{fmt(jump_px4)} m/s for `px4`, and at most {fmt(jump_bbi)} m/s for bbi (the helix's own initial speed
+{fmt(jump_px4)} m/s for `px4` (at its own limits), and at most {fmt(jump_bbi)} m/s for bbi (the helix's own initial speed
 `|dP_d/dt(0)|` = {fmt(q['v_d0'])} m/s: {"not exceeded by more than " + fmt(100 * SAME_REL) + " %" if bbi_feedforward else "**exceeded**"}).
 
 ### Bio-inspired backstepping with bounded integral action (paper-notes C15)
@@ -828,7 +989,7 @@ The velocity command keeps BB's properties: no jump beyond the reference's speed
 """ + "\n".join(rows) + f"""
 
 The disturbed target is {'met by every bbi pair' if met else 'not met'}: the largest is `{worst_bbi}`
-({fmt(rms('disturbed', worst_bbi))} m), against {fmt(rms('disturbed', 'bb-bsmc'))} m for `bb-bsmc`.
+({fmt(rms('disturbed', worst_bbi))} m), against {fmt(rms('disturbed', 'bb-bsmc'))} m for `bb-bsmc`{", both at the common limits" if worst_bbi not in differ and "bb-bsmc" not in differ else ""}.
 """
 
 
@@ -864,6 +1025,7 @@ def main():
                  for s in SCENARIOS for v in VARIANTS for c in LITERAL + FIRMWARE})
     names = controller_names(args.sim)
     jobs.update(controllers_jobs(names, dumped))
+    jobs.update(px4_jobs(names, dumped))
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         futures = {key: pool.submit(run, *spec) for key, spec in jobs.items()}
         results = {key: f.result() for key, f in futures.items()}
@@ -874,6 +1036,8 @@ def main():
     robust = {k[1:]: v for k, v in results.items() if k[0] == "robust"}
     ctl = {k[1:]: v for k, v in results.items() if k[0] == "ctl"}
     cut = {k[1:]: v for k, v in results.items() if k[0] == "cut"}
+    every = {k[1:]: v for k, v in results.items() if k[0] == "every"}
+    px4_md, px4_sentence = px4_section(names, every, dumped)
 
     figs = args.docs / "figures"
     csv = {key: main_runs[key]["csv"] for key in main_runs}
@@ -907,8 +1071,8 @@ given. Metric definitions are in `docs/simulator.md`. The scenarios are `undistu
 `disturbed` ([P] Sec. 4.2, the staircase of `docs/simulator.md`), {fmt(dumped['undisturbed']['duration_s'])} s and
 {fmt(dumped['disturbed']['duration_s'])} s. Limits (docs/controllers.md, "Limits"): every pair of [P]'s laws, in every
 section, flies at [P]'s thrust-vector limits ({limits.describe(limits.common_limits(dumped['disturbed']))}, paper-notes C4, C5), the common
-set; the baselines with limits of their own fly at those and at the common set, side by side, in "Every
-controller on [P]'s scenarios".
+set, with every loop at its control rate; the baselines with limits of their own fly at those and at the
+common set, side by side, in "Every controller on [P]'s scenarios", and `px4` at PX4's own loop rates too.
 
 ## Metrics, undisturbed ([P] Sec. 4.1)
 
@@ -925,6 +1089,7 @@ controller on [P]'s scenarios".
 {firmware_section(main_runs, fw, q)}
 {robustness_section(main_runs, fw, robust, q, qd)}
 {controllers_section(names, main_runs, fw, ctl, cut, q, dumped)}
+{px4_md}
 ## Figures
 
 The full-length figures are logged at {CSV_LOG_RATE_HZ} Hz. That aliases SMC's ±k_s alternation, one flip per
@@ -947,6 +1112,13 @@ All of the above uses the `paper` preset: every value of [P] Table 1 and Table 2
 firmware-rate pairs use the same gains. Their own gains (C14) are `RateParams::fbsmc` (`FbsmcGains`), apart from BSMC's.
 The `firmware` preset differs from `paper` only in its control rate ({FW_RATE_HZ} Hz).
 """
+    controllers = args.docs / "controllers.md"
+    if controllers.exists():  # the sentence of its "Limits" section on PX4's command limits, from these flights
+        text = controllers.read_text()
+        b, e = PX4_BLOCK
+        if b in text and e in text:
+            controllers.write_text(re.sub(re.escape(b) + ".*?" + re.escape(e), lambda _: f"{b}\n{px4_sentence}\n{e}",
+                                          text, flags=re.S))
     (args.docs / "results.md").write_text(doc)
     print(args.docs / "results.md")
 
