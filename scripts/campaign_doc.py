@@ -250,7 +250,8 @@ def limits_cmd(a):
 def losses_table(rows_path):
     """Per controller of a rows file: how many flights fail, how many by a fault, and over the failing
     flights the share with each limit binding at all and its median time; the last column names the limit
-    binding in most failing flights ("none": no limit binds in any of them)."""
+    binding in most failing flights, of those binding in as many the one whose median time there exceeds the
+passing flights' most ("none": no limit binds in any of them)."""
     import campaign_report
     import numpy as np
     meta, header, rows = campaign_report.load_rows(rows_path)
@@ -268,19 +269,23 @@ def losses_table(rows_path):
             if r[header.index("status")] == "fault":
                 causes[r[header.index("fault_cause")]] = causes.get(r[header.index("fault_cause")], 0) + 1
         cause = (" (" + ", ".join(f"{k} {n}" for k, n in sorted(causes.items())) + ")") if causes else ""
-        cells, share = [], {}
+        cells, share, excess, passing = [], {}, {}, {}
         for key, title in TIMES:
             v = campaign_report.column(header, mine, key, bad) if bad else np.array([])
             v = v[~np.isnan(v)]
             share[title] = int((v > 0).sum())
             cells.append(f"{share[title]} of {len(bad)}, {np.median(v):.3g}" if v.size else "-")
-        top = max(share, key=share.get) if share else None
+            w = campaign_report.column(header, mine, key, ok) if ok else np.array([])
+            w = w[~np.isnan(w)]
+            passing[title] = f"{np.median(w):.3g} s" if w.size else None
+            # how much longer the failed flights are at it than the passing ones (the tie-break)
+            excess[title] = (np.median(v) if v.size else 0) - (np.median(w) if w.size else 0)
+        # the limit binding in most failed flights; of limits binding in as many, the one the failed flights
+        # are at longest beyond the passing flights
+        top = max(share, key=lambda t: (share[t], excess[t])) if share else None
         binds = "none" if bad else "-"
         if bad and share[top] > 0:
-            key = dict((t, k) for k, t in TIMES)[top]
-            v = campaign_report.column(header, mine, key, ok) if ok else np.array([])
-            v = v[~np.isnan(v)]
-            binds = f"{top} ({share[top]} of {len(bad)}; passing: " + (f"{np.median(v):.3g} s)" if v.size else "none pass)")
+            binds = f"{top} ({share[top]} of {len(bad)}; passing: " + (f"{passing[top]})" if passing[top] else "none pass)")
         lines.append(f"| `{c}` | {len(mine)} | {len(bad)} | {faults}{cause} | " + " | ".join(cells) + f" | {binds} |")
     return "\n".join(lines)
 
