@@ -725,7 +725,7 @@ def px4_section(names, every, dumped):
                 f"PX4's rates and the rate loop at {whole(controller_rate_hz(c))} Hz it {result(every[s, c, 'outer'])}; with "
                 f"every loop at {whole(controller_rate_hz(c))} Hz, as in the tables above, it {result(every[s, c, 'own'])}.")
         text_rates.append(
-            f"PX4's rate P (`MC_ROLLRATE_P` {fmt(d0['controller']['px4_rate']['k_p'][0])}) acts on [P]'s vehicle through the "
+            f"For scale: PX4's rate P (`MC_ROLLRATE_P` {fmt(d0['controller']['px4_rate']['k_p'][0])}) acts on [P]'s vehicle through the "
             f"torque scale (docs/controllers.md, \"PX4-style\"): a rate-loop bandwidth of {fmt(bw)} rad/s about x, "
             f"so bandwidth times sample period is {fmt(bw / rate_hz)} at {whole(rate_hz)} Hz against {fmt(bw / controller_rate_hz(c))} "
             f"at {whole(controller_rate_hz(c))} Hz. So the tables compare `{c}` with its rate loop at "
