@@ -611,8 +611,14 @@ def px4_ways(names, dumped):
         if rates:
             outer = tuple(f"controller.{k}={rates[k]}" for k in ("attitude_rate_hz", "position_rate_hz"))
             out.append((c, "rates", rates["control_rate_hz"], outer))
+            out.append((c, "rates_lag", rates["control_rate_hz"], outer + (f"motor.time_constant_s={campaign_motor_lag_s()!r}",)))
             out.append((c, "outer", controller_rate_hz(c), outer))  # PX4's outer loop rates, the rate loop as compared
     return out
+
+
+def campaign_motor_lag_s():
+    """The robustness campaign's base motor lag (examples/campaigns/gusty_helix.toml): [P]'s scenarios have none."""
+    return tomllib.loads((ROOT / "examples" / "campaigns" / "gusty_helix.toml").read_text())["motor"]["time_constant_s"]
 
 
 def px4_jobs(names, dumped):
@@ -657,6 +663,7 @@ def px4_section(names, every, dumped):
         lim = limits.common_limits(d0) if w == "common" else limits.limits_of(d0, c)
         own_rates = limits.own_loop_rates(c)
         loops = {"rates": f"PX4's loop rates: {limits.describe_rates(own_rates)}" if own_rates else "",
+                 "rates_lag": f"PX4's loop rates, motor lag {fmt(campaign_motor_lag_s() * 1000)} ms" if own_rates else "",
                  "outer": f"PX4's outer loop rates (attitude {whole(own_rates['attitude_rate_hz'])} Hz, position "
                           f"{whole(own_rates['position_rate_hz'])} Hz), rate loop at {whole(r)} Hz" if own_rates else ""
                  }.get(w, f"every loop at {whole(r)} Hz")
@@ -700,7 +707,7 @@ def px4_section(names, every, dumped):
             binds(w_max, "rate command", bounds_w) if w_max is not None else "no pair flies PX4's rate command limits") + "."
     if others:
         sentence += " At other loop rates: " + "; ".join(
-            f"`{c}` {s} with {'PX4' if w == 'rates' else 'PX4 outer'} loop rates, velocity command at a bound "
+            f"`{c}` {s} with { {'rates': 'PX4', 'rates_lag': 'PX4 (motor lag)'}.get(w, 'PX4 outer')} loop rates, velocity command at a bound "
             f"{fmt(t[0])} s" + ("" if t[1] is None else f", rate command {fmt(t[1])} s") +
             (f" of a flight that faults at t = {fmt(every[s, c, w]['fault_t_s'])} s" if every[s, c, w]["status"] == "fault" else "")
             for (s, c, w), t in others.items()) + "."
@@ -723,7 +730,9 @@ def px4_section(names, every, dumped):
             text_rates.append(
                 f"{s.capitalize()}: at PX4's own loop rates `{c}` {result(every[s, c, 'rates'])}; with its outer loops at "
                 f"PX4's rates and the rate loop at {whole(controller_rate_hz(c))} Hz it {result(every[s, c, 'outer'])}; with "
-                f"every loop at {whole(controller_rate_hz(c))} Hz, as in the tables above, it {result(every[s, c, 'own'])}.")
+                f"every loop at {whole(controller_rate_hz(c))} Hz, as in the tables above, it {result(every[s, c, 'own'])}; at "
+                f"PX4's loop rates with the robustness campaign's motor lag of {fmt(campaign_motor_lag_s() * 1000)} ms "
+                f"([P]'s scenarios have none: the rotors follow their commands at once) it {result(every[s, c, 'rates_lag'])}.")
         text_rates.append(
             f"For scale: PX4's rate P (`MC_ROLLRATE_P` {fmt(d0['controller']['px4_rate']['k_p'][0])}) acts on [P]'s vehicle through the "
             f"torque scale (docs/controllers.md, \"PX4-style\"): a rate-loop bandwidth of {fmt(bw)} rad/s about x, "
@@ -735,7 +744,7 @@ def px4_section(names, every, dumped):
 Every pair with PX4's position law, logged at every control sample (the CSV's velocity and rate commands
 are PX4's after its clamps): at its own and at the common thrust-vector limits with every loop at its
 control rate, as in the tables above, and `px4`, whose every loop is PX4's, also at PX4's own loop rates
-(docs/controllers.md, "Limits"). A command is at a bound when it is within a relative {AT_BOUND_REL:g} of it;
+(docs/controllers.md, "Limits"), with [P]'s instant rotors and with the robustness campaign's motor lag. A command is at a bound when it is within a relative {AT_BOUND_REL:g} of it;
 the rate command's bound applies only where the attitude law is PX4's ("-" otherwise).
 
 {chr(10).join(lines)}
