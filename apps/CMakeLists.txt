@@ -7,6 +7,15 @@ target_link_libraries(bioquad_sim PRIVATE bioquad_simcore bioquad_warnings CLI11
 add_executable(bioquad_campaign bioquad_campaign.cpp)
 target_link_libraries(bioquad_campaign PRIVATE bioquad_simcore bioquad_warnings CLI11::CLI11)
 
+# With the Crazyflie firmware (cmake/crazyflie.cmake): both fly its controllers (cf-*) and are then GPL-3.0
+# combined works, which their --help and --version say (docs/crazyflie.md). Without it, they hold no GPL code.
+if(bioquad_CRAZYFLIE_ENABLED)
+  foreach(app bioquad_sim bioquad_campaign)
+    target_link_libraries(${app} PRIVATE bioquad_cf_driver)
+    target_compile_definitions(${app} PRIVATE BIOQUAD_WITH_CRAZYFLIE=1)
+  endforeach()
+endif()
+
 # Measures the integrator choice recorded in docs/simulator.md (not part of the product).
 add_executable(bioquad_cvode_bench bioquad_cvode_bench.cpp)
 target_link_libraries(bioquad_cvode_bench PRIVATE bioquad_simcore bioquad_warnings CLI11::CLI11)

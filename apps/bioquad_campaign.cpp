@@ -5,12 +5,17 @@
 //   bioquad_campaign merge --out all.csv SHARD.csv...
 #include <bioquad/sim/campaign.hpp>
 #include <bioquad/sim/escape.hpp>
+#include <bioquad/sim/external_controller.hpp>
 #include <bioquad/sim/front_end.hpp>
 #include <bioquad/sim/output.hpp>
 #include <bioquad/sim/rows_file.hpp>
 #include <bioquad/sim/schema.hpp>
 
 #include <CLI/CLI.hpp>
+
+#ifdef BIOQUAD_WITH_CRAZYFLIE
+#include "crazyflie_controllers.hpp"  // GPL-3.0: the Crazyflie firmware's controllers (docs/crazyflie.md)
+#endif
 
 #include <algorithm>
 #include <atomic>
@@ -122,7 +127,8 @@ struct Options {
 };
 
 void define(CLI::App& app, Options& o) {
-  app.footer(exit_status_help);
+  const std::string& linked = external_code_notice();
+  app.footer(std::string(exit_status_help) + (linked.empty() ? "" : "\n" + linked));
   app.add_option("file", o.file, "Campaign file FILE.toml")->required();
   o.out_opt = app.add_option("--out", o.out, "Rows file (CSV, one row per flight and controller); must not exist unless --resume");
   app.add_option("--threads", o.threads, "Worker threads (default: the machine's cores)")->check(CLI::Range(1, 1024));
@@ -138,7 +144,7 @@ void define(CLI::App& app, Options& o) {
                                       "With --rerun: also write the flight's complete scenario file there ('-': "
                                       "standard output); bioquad_sim --scenario FILE flies it");
   app.add_flag("--quiet", o.quiet, "No progress on stderr");
-  app.set_version_flag("--version", std::string("bioquad_campaign ") + BIOQUAD_VERSION_STRING);
+  app.set_version_flag("--version", std::string("bioquad_campaign ") + BIOQUAD_VERSION_STRING + (linked.empty() ? "" : "\n" + linked));
 }
 
 int rerun_main(const Options& o, const Campaign& c) {
@@ -230,6 +236,9 @@ int campaign_main(int argc, char** argv) {
 
 /// The program once its descriptors and signals are set up; no exception leaves it.
 int guarded(int argc, char** argv) {
+#ifdef BIOQUAD_WITH_CRAZYFLIE
+  register_crazyflie_controllers();
+#endif
   try {
     if (argc > 1 && std::strcmp(argv[1], "merge") == 0) {
       install_temp_cleanup();  // SIGINT and SIGTERM too: a merge has no flights to finish, only its temporary

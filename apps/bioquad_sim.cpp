@@ -3,6 +3,7 @@
 #include <bioquad/sim/campaign.hpp>
 #include <bioquad/sim/csv.hpp>
 #include <bioquad/sim/escape.hpp>
+#include <bioquad/sim/external_controller.hpp>
 #include <bioquad/sim/front_end.hpp>
 #include <bioquad/sim/overrides.hpp>
 #include <bioquad/sim/scenario_file.hpp>
@@ -10,6 +11,10 @@
 #include <bioquad/sim/text.hpp>
 
 #include <CLI/CLI.hpp>
+
+#ifdef BIOQUAD_WITH_CRAZYFLIE
+#include "crazyflie_controllers.hpp"  // GPL-3.0: the Crazyflie firmware's controllers (docs/crazyflie.md)
+#endif
 
 #include <charconv>
 #include <cstdint>
@@ -59,6 +64,16 @@ template <typename T> CLI::Validator in_range(Range r) {
       description);
 }
 
+/// A controller's name (external_controller.hpp): a pair, or an external controller this program links.
+CLI::Validator controller_name_check() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        Scenario named;
+        return set_controller_by_name(named, text, '\'').value_or("");
+      },
+      join(all_controller_names()));
+}
+
 /// A decimal whole number in [0, 2^64 - 1]; nullopt for anything else ("-1", "1e3", "0x10"). Leading
 /// zeros are decimal: "010" is 10 (the option is kept as text so CLI11 never reads it as octal).
 /// A seed: a decimal whole number in [0, max_seed], the range of the scenario's seed keys (scenario.hpp).
@@ -104,8 +119,8 @@ void define(CLI::App& app, Options& o) {
   app.add_option("--scenario", o.scenario, "Built-in scenario (see --list) or a scenario file FILE.toml");
   o.dump_opt = app.add_option("--dump-scenario", o.dump, "Print a built-in scenario as a file to start from, then exit")
       ->check(one_of("scenario", scenario_names()));
-  app.add_option("--controller", o.controller, "Controller pair (default: the scenario's)")
-      ->check(one_of("controller", controller_names()));
+  app.add_option("--controller", o.controller, "Controller pair, or a controller of the Crazyflie firmware (default: the scenario's)")
+      ->check(controller_name_check());
   o.out_opt = app.add_option("--out", o.out, "Trajectory CSV ('-': standard output); none if omitted");
   o.summary_opt = app.add_option("--summary", o.summary, "Write the summary metrics as JSON ('-': standard output)");
   o.duration = app.add_option("--duration", o.duration_s, "Simulated time [s] (default: the scenario's)")
@@ -125,7 +140,9 @@ void define(CLI::App& app, Options& o) {
       ->take_all();
   o.list_opt = app.add_flag("--list", o.list, "List the scenarios and controllers, then exit");
   app.add_flag("--quiet", o.quiet, "No progress and no summary table on stderr");
-  app.set_version_flag("--version", std::string("bioquad_sim ") + BIOQUAD_VERSION_STRING);
+  const std::string& linked = external_code_notice();
+  app.set_version_flag("--version", std::string("bioquad_sim ") + BIOQUAD_VERSION_STRING + (linked.empty() ? "" : "\n" + linked));
+  if (!linked.empty()) app.footer(linked);
 }
 
 void print_list() {
@@ -133,6 +150,11 @@ void print_list() {
   for (auto name : scenario_names()) {
     const Scenario s = *builtin_scenario(name);
     std::printf("  %-12s %s\n", s.name.c_str(), s.description.c_str());
+  }
+  // The firmware's controllers before the pairs: scripts read the pairs as everything after "controllers:".
+  if (!external_controller_names().empty()) {
+    std::printf("the Crazyflie firmware's loop (GPL-3.0 code, docs/crazyflie.md):\n");
+    for (std::string_view name : external_controller_names()) std::printf("  %.*s\n", int(name.size()), name.data());
   }
   std::printf("controllers:\n");
   for (const auto& k : bioquad::controller_kinds) std::printf("  %s\n", k.name);
@@ -145,8 +167,7 @@ std::optional<std::string> configure(const Options& o, Scenario& s) {
   const std::optional<LoadedScenario> loaded = resolve_scenario(o.scenario, error);
   if (!loaded) return error;
   ScenarioOverrides v;
-  bioquad::ControllerKind kind{};
-  if (!o.controller.empty() && bioquad::parse_controller_kind(o.controller.c_str(), kind)) v.controller = kind;
+  if (!o.controller.empty()) v.controller = o.controller;  // controller_name_check() took it
   if (*o.duration) v.duration_s = o.duration_s;
   if (*o.rate) v.control_rate_hz = o.rate_hz;
   if (*o.log_rate) v.log_rate_hz = o.log_rate_hz;
@@ -197,6 +218,9 @@ int simulate(const Options& o, const Scenario& s, FlightOutputs& files) {
 }
 
 int run(int argc, char** argv) {
+#ifdef BIOQUAD_WITH_CRAZYFLIE
+  register_crazyflie_controllers();
+#endif
   CLI::App app("bioquad_sim: the [P] quadrotor scenarios through the CVODE hybrid simulator", "bioquad_sim");
   Options o;
   define(app, o);

@@ -97,16 +97,22 @@ set(bioquad_CRAZYFLIE_ENABLED ON)
 
 # GPL-3.0: bioquad's driver of the firmware's stabilizer tick (src/sim/crazyflie/), which calls the
 # firmware's controllers and power distribution; a combined work with them.
-# bioquad's pair in the firmware's controller slot (examples/crazyflie/), built for the host in double, as
-# the driver's cf-oot-bb-fbsmc. bioquad's source; linked with the firmware, a GPL-3.0 combined work.
+# bioquad's pair in the firmware's controller slot (examples/crazyflie/), built for the host in double with any
+# pair of the list (BIOQUAD_OOT_ANY_PAIR), as the driver's cf-oot-<pair>. bioquad's source; linked with the
+# firmware, a GPL-3.0 combined work.
 add_library(bioquad_cf_oot STATIC ${PROJECT_SOURCE_DIR}/examples/crazyflie/bioquad_oot_controller.cpp)
 target_include_directories(bioquad_cf_oot PUBLIC ${PROJECT_SOURCE_DIR}/examples/crazyflie)
 # CONFIG_CONTROLLER_OOT: the Kconfig option of an out-of-tree controller app (controller.h declares the slot)
-target_compile_definitions(bioquad_cf_oot PUBLIC BIOQUAD_OOT_SCALAR=double CONFIG_CONTROLLER_OOT=1)
+target_compile_definitions(bioquad_cf_oot PUBLIC BIOQUAD_OOT_SCALAR=double BIOQUAD_OOT_ANY_PAIR=1 CONFIG_CONTROLLER_OOT=1)
 target_link_libraries(bioquad_cf_oot PUBLIC bioquad::bioquad bioquad_cf_firmware PRIVATE bioquad_warnings)
 target_compile_features(bioquad_cf_oot PUBLIC cxx_std_17)
 
-add_library(bioquad_cf_driver STATIC ${PROJECT_SOURCE_DIR}/src/sim/crazyflie/crazyflie_stabilizer.cpp)
+# crazyflie_controllers.cpp puts the driver's controllers in the simulator's table of external controllers
+# (src/sim/include/bioquad/sim/external_controller.hpp): bioquad_sim, bioquad_campaign and the Python module
+# link this library and register them when the firmware is on, and then say they are GPL-3.0 combined works.
+add_library(bioquad_cf_driver STATIC ${PROJECT_SOURCE_DIR}/src/sim/crazyflie/crazyflie_stabilizer.cpp
+            ${PROJECT_SOURCE_DIR}/src/sim/crazyflie/crazyflie_controllers.cpp)
 target_include_directories(bioquad_cf_driver PUBLIC ${PROJECT_SOURCE_DIR}/src/sim/crazyflie)
-target_link_libraries(bioquad_cf_driver PUBLIC bioquad::bioquad bioquad_cf_firmware bioquad_cf_oot PRIVATE bioquad_warnings)
+target_link_libraries(bioquad_cf_driver PUBLIC bioquad::bioquad bioquad_scenario bioquad_cf_firmware bioquad_cf_oot
+                      PRIVATE bioquad_warnings)
 target_compile_features(bioquad_cf_driver PUBLIC cxx_std_17)

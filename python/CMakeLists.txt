@@ -24,6 +24,13 @@ set(bioquad_py_dir ${CMAKE_BINARY_DIR}/python/bioquad)
 # cascade, the plant derivative) would then replace the -O3 ones bioquad_simcore runs: the same code as the CLI.
 nanobind_add_module(_core NB_STATIC NOMINSIZE src/module.cpp)
 target_link_libraries(_core PRIVATE bioquad_simcore bioquad::bioquad)
+# With the Crazyflie firmware (cmake/crazyflie.cmake) the module flies its controllers (cf-*) and is then a
+# GPL-3.0 combined work (bioquad.external_code_notice(), docs/crazyflie.md); the wheel is built without it.
+if(bioquad_CRAZYFLIE_ENABLED)
+  set_target_properties(bioquad_cf_driver bioquad_cf_oot PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(_core PRIVATE bioquad_cf_driver)
+  target_compile_definitions(_core PRIVATE BIOQUAD_WITH_CRAZYFLIE=1)
+endif()
 # The scenario schema's tables (src/sim/schema_tables.hpp) name every parameter struct's fields.
 target_include_directories(_core PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)
 target_compile_options(_core PRIVATE -Wall -Wextra)

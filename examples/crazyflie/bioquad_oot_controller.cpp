@@ -9,7 +9,13 @@ extern "C" {
 
 namespace bioquad_oot {
 namespace {
+#ifdef BIOQUAD_OOT_ANY_PAIR
+Pair g_pair(bioquad::ControllerKind{bioquad::PositionLaw::BIOQUAD_OOT_POSITION, bioquad::RateLaw::BIOQUAD_OOT_RATE,
+                                    bioquad::AttitudeLaw::euler_angle_loop},
+            {});
+#else
 Pair g_pair;  // static storage: no heap
+#endif
 }  // namespace
 constexpr Scalar rad_per_deg = Scalar(3.14159265358979323846 / 180);
 
@@ -18,6 +24,12 @@ void set_params(const bioquad::ControllerParams<Scalar>& params) noexcept {
   g_pair.reset();
 }
 const Pair& pair() noexcept { return g_pair; }
+#ifdef BIOQUAD_OOT_ANY_PAIR
+void set_kind(bioquad::ControllerKind kind) noexcept {
+  g_pair.set_kind(kind);
+  g_pair.reset();
+}
+#endif
 }  // namespace bioquad_oot
 
 using bioquad_oot::rad_per_deg;

@@ -4,6 +4,7 @@
 #include <bioquad/bioquad.hpp>
 #include <bioquad/sim/campaign.hpp>
 #include <bioquad/sim/csv.hpp>
+#include <bioquad/sim/external_controller.hpp>
 #include <bioquad/sim/metrics.hpp>
 #include <bioquad/sim/overrides.hpp>
 #include <bioquad/sim/scenario_file.hpp>
@@ -13,6 +14,9 @@
 #include <bioquad/sim/text.hpp>
 
 #include "array_like.hpp"
+#ifdef BIOQUAD_WITH_CRAZYFLIE
+#include "crazyflie_controllers.hpp"  // GPL-3.0: the Crazyflie firmware's controllers (docs/crazyflie.md)
+#endif
 #include "params.hpp"
 
 #include <nanobind/eigen/dense.h>
@@ -181,7 +185,11 @@ struct Overrides {
 
 Scenario configure(const LoadedScenario& loaded, const Overrides& o) {
   sim::ScenarioOverrides v;  // applied and mapped back to the keyword as bioquad_sim does (overrides.hpp)
-  if (o.controller) v.controller = kind_of(*o.controller);
+  if (o.controller) {  // an unknown name is the caller's error, as before; the rest apply_overrides() reports
+    Scenario named;
+    if (std::optional<std::string> why = sim::set_controller_by_name(named, *o.controller, '\'')) throw std::invalid_argument(*why);
+    v.controller = *o.controller;
+  }
   v.duration_s = o.duration;
   v.control_rate_hz = o.rate;
   v.log_rate_hz = o.log_rate;
@@ -428,6 +436,9 @@ void vec3_member(Class& cls, const char* name, Vec3<double> C::*member, const ch
 NB_MODULE(_core, m) {
   using namespace bioquad;
   using namespace bioquad::python;
+#ifdef BIOQUAD_WITH_CRAZYFLIE
+  sim::register_crazyflie_controllers();
+#endif
   using Vec3d = Vec3<double>;
   using Vec4d = Vec4<double>;
   m.doc() = "bioquad's controllers and simulator (the C++ of bioquad_sim, bound with nanobind)";
@@ -446,6 +457,12 @@ NB_MODULE(_core, m) {
   m.def(
       "controller_names", [strings] { return strings(sim::controller_names()); },
       "Every controller pair's name (bioquad::controller_kinds), in order");
+  m.def(
+      "external_controller_names", [strings] { return strings(sim::external_controller_names()); },
+      "The controllers this build flies beside the pairs: the Crazyflie firmware's (cf-*), when it is built in");
+  m.def(
+      "external_code_notice", [] { return sim::external_code_notice(); },
+      "What this module links beyond bioquad's own code ('' when nothing): the Crazyflie firmware's GPL-3.0 code");
   m.def(
       "scenario_names", [strings] { return strings(sim::scenario_names()); }, "The built-in scenarios' names");
 

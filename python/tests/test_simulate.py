@@ -114,6 +114,29 @@ def test_unknown_names(sim_exe):
         bioquad.simulate("disturbed", seed=3, duration=0.01)
 
 
+def test_the_crazyflie_firmwares_controllers_by_name(sim_exe):
+    # docs/crazyflie.md: with the firmware built in, cf-* fly as bioquad_sim flies them; without, one line
+    # saying how to build it in, as the CLI's
+    if not bioquad.external_controller_names():
+        assert bioquad.external_code_notice() == ""
+        with pytest.raises(ValueError, match="controller 'cf-mellinger': the Crazyflie firmware's controllers are not "
+                                             "in this build: configure with -DFETCHCONTENT_SOURCE_DIR_CRAZYFLIE_FIRMWARE="):
+            bioquad.simulate("crazyflie_helix", controller="cf-mellinger", duration=0.01)
+        return
+    assert "GPL-3.0" in bioquad.external_code_notice()
+    assert {"cf-pid", "cf-mellinger", "cf-indi", "cf-brescianini", "cf-lee"} <= set(bioquad.external_controller_names())
+    assert {"cf-oot-" + n for n in bioquad.controller_names()} <= set(bioquad.external_controller_names())
+    run = bioquad.simulate("crazyflie_hover_step", controller="cf-mellinger", duration=3)
+    cli = json.loads(run_cli(sim_exe, "--scenario", "crazyflie_hover_step", "--controller", "cf-mellinger",
+                             "--duration", "3", "--quiet", "--summary", "-").stdout)
+    assert run.summary["controller"] == "cf-mellinger"
+    assert list(run.summary["metrics"]) == list(cli["metrics"])
+    for key in ("rms_position_error_m", "time_at_rotor_limits_s", "thrust_effort_N2s", "torque_total_variation_Nmps"):
+        assert run.summary["metrics"][key] == cli["metrics"][key], key
+    with pytest.raises(bioquad.ScenarioError, match="preset = \"crazyflie\""):
+        bioquad.simulate("disturbed", controller="cf-lee", duration=0.01)
+
+
 def test_dump_and_load_round_trip(sim_exe, tmp_path):
     text = bioquad.dump_scenario("disturbed")
     assert text == run_cli(sim_exe, "--dump-scenario", "disturbed").stdout

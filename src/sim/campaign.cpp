@@ -1,6 +1,7 @@
 // Campaign flights: per-flight sampling (counter-based), the flight's scenario, flying it, its row, and
 // the multi-threaded runner. The file format is read by campaign_file.cpp. docs/campaign.md.
 #include <bioquad/sim/campaign.hpp>
+#include <bioquad/sim/external_controller.hpp>
 
 #include <bioquad/sim/csv.hpp>
 #include <bioquad/sim/escape.hpp>
@@ -245,7 +246,7 @@ FlightSample sample_flight(const Campaign& c, long long flight) {
 std::optional<Scenario> flight_scenario(const Campaign& c, const FlightSample& f, std::size_t ci, std::string& why) {
   Scenario s = c.scenario;
   const CampaignController& k = c.controllers[ci];
-  s.kind = k.kind;
+  set_controller_by_name(s, k.name);  // read_controllers() took the name
   s.control_rate_hz = k.control_rate_hz;
   std::vector<NumericSetting> settings;
   settings.reserve(f.values.size());

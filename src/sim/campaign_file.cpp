@@ -1,6 +1,7 @@
 // The campaign file loader (format: docs/campaign.md). Every problem is one line
 // "FILE:LINE:COLUMN: KEY: what", located at the key (or its table) in the file.
 #include <bioquad/sim/campaign.hpp>
+#include <bioquad/sim/external_controller.hpp>
 
 #include <bioquad/sim/input_limits.hpp>
 #include <bioquad/sim/scenario_file.hpp>
@@ -220,11 +221,10 @@ void read_controllers(Reader& root, Campaign& c, double rate_hz) {
   auto add = [&](const std::string& name, const toml::node& at, std::optional<double> rate) {
     CampaignController k;
     k.name = name;
-    if (!parse_controller_kind(name.c_str(), k.kind)) {
-      std::string names;
-      for (const auto& x : controller_kinds) names += (names.empty() ? "" : ", ") + std::string(x.name);
-      throw Failure{"controllers", at.source().begin, "unknown controller \"" + name + "\" (one of: " + names + ")"};
-    }
+    Scenario named;
+    if (std::optional<std::string> why = set_controller_by_name(named, name))
+      throw Failure{"controllers", at.source().begin, *why};
+    k.kind = named.kind;
     for (const CampaignController& other : c.controllers)
       if (other.name == name) throw Failure{"controllers", at.source().begin, "\"" + name + "\" is listed twice"};
     k.control_rate_hz = rate.value_or(rate_hz);
@@ -331,7 +331,7 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
   read_controllers(root, c, s.control_rate_hz);
   for (const CampaignController& k : c.controllers) {
     Scenario check = s;
-    check.kind = k.kind;
+    set_controller_by_name(check, k.name);  // read_controllers() took the name
     check.control_rate_hz = k.control_rate_hz;
     if (std::optional<ScenarioError> problem = validate(check)) {
       // A setting of the campaign file is reported at its own value; the rest at the controllers.

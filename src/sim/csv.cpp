@@ -1,6 +1,7 @@
 #include <bioquad/sim/csv.hpp>
 
 #include <bioquad/sim/escape.hpp>
+#include <bioquad/sim/external_controller.hpp>
 
 #include "schema_tables.hpp"
 
@@ -220,7 +221,7 @@ void write_metadata(BufferedWriter& out, const Scenario& s) {
   Metadata m(out);
   m("", "bioquad_version", BIOQUAD_VERSION_STRING);
   m("", "scenario", s.name);
-  m("", "controller", controller_name(s.kind));
+  m("", "controller", scenario_controller_name(s));
   {
     MetadataFields top(m, "");
     schema::run_settings(top, s);

@@ -2,6 +2,7 @@
 #include <bioquad/sim/overrides.hpp>
 
 #include <bioquad/sim/campaign.hpp>
+#include <bioquad/sim/external_controller.hpp>
 #include <bioquad/sim/schema.hpp>
 #include <bioquad/sim/text.hpp>
 
@@ -100,7 +101,8 @@ bool apply_setting(Scenario& s, const std::string& a, std::string& why) {
 std::optional<std::string> apply_overrides(const LoadedScenario& loaded, const ScenarioOverrides& o, Scenario& s,
                                            const OverrideNames& names) {
   s = loaded.scenario;
-  if (o.controller) s.kind = *o.controller;
+  if (o.controller)
+    if (std::optional<std::string> why = set_controller_by_name(s, *o.controller, '\'')) return std::string(names.controller) + ": " + *why;
   if (o.duration_s) s.duration_s = *o.duration_s;
   if (o.control_rate_hz) s.control_rate_hz = *o.control_rate_hz;
   if (o.log_rate_hz) s.log_rate_hz = *o.log_rate_hz;

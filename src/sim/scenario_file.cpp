@@ -5,6 +5,7 @@
 #include <bioquad/sim/scenario_file.hpp>
 
 #include <bioquad/sim/crazyflie_scenario.hpp>
+#include <bioquad/sim/external_controller.hpp>
 #include <bioquad/sim/input_limits.hpp>
 
 #include "ascii_guard.hpp"
@@ -112,8 +113,8 @@ class Reader {
 
 void read_controller(TableReader& t, Scenario& s) {
   std::string name;
-  if (t.text("name", name) && !parse_controller_kind(name.c_str(), s.kind))
-    throw LoadFailure{"controller.name", {}, "unknown controller \"" + name + "\" (one of: " + join(controller_names()) + ")"};
+  if (t.text("name", name))
+    if (std::optional<std::string> why = set_controller_by_name(s, name)) throw LoadFailure{"controller.name", {}, *why};
   Reader r(t);
   Schema<LoopRates>::fields(r, s.loop_rates);
   Schema<ControllerParams<double>>::fields(r, s.controller);

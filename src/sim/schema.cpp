@@ -1,6 +1,7 @@
 // Numeric key paths, the generated key tables of docs/scenarios.md and the complete scenario file of
 // --dump-scenario: three more walks over the schema's tables (schema_tables.hpp).
 #include <bioquad/sim/schema.hpp>
+#include <bioquad/sim/external_controller.hpp>
 #include <bioquad/sim/scenario_file.hpp>
 #include <bioquad/sim/text.hpp>
 
@@ -541,7 +542,7 @@ std::string scenario_toml(const Scenario& s) {
   }
   toml_table(out, "vehicle", "the plant, [P] Table 1", s.vehicle);
   out += "\n[controller]  # the pair and its parameters; [controller.model] is the controller's model of the plant\n";
-  out += "name = " + quoted(controller_name(s.kind)) + "\n";
+  out += "name = " + quoted(scenario_controller_name(s)) + "\n";
   {
     TomlWriter w(out, "controller");
     Schema<LoopRates>::fields(w, s.loop_rates);

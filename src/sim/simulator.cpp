@@ -1,4 +1,5 @@
 #include <bioquad/sim/simulator.hpp>
+#include <bioquad/sim/external_controller.hpp>
 #include <bioquad/sim/text.hpp>
 
 #include "held_disturbance.hpp"
@@ -80,6 +81,25 @@ bool rotors_at_limits(const MixerOutput<double>& m, double min_radps, double max
   const auto& w = m.rotor_speed_radps.array();
   return m.saturation.any() || (w <= min_radps + tolerance).any() || (w >= max_radps - tolerance).any();
 }
+
+/// The controller of a run: the scenario's pair, or its external controller (external_controller.hpp).
+class RunController {
+ public:
+  explicit RunController(const Scenario& s) : pair_(s.kind, controller_params(s)) {
+    if (s.external_controller.empty()) return;
+    const ExternalControllerEntry* e = find_external_controller(s.external_controller);
+    if (e == nullptr) throw std::logic_error("controller '" + s.external_controller + "' is not in this program");
+    external_ = e->make(s);
+  }
+  StepResult update(const ReferenceSample<double>& ref, const PlantState<double>& given, double dt_s) noexcept {
+    return external_ ? external_->update(ref, given, dt_s) : pair_.update(ref, given, dt_s);
+  }
+  const CascadeOutput<double>& output() const noexcept { return external_ ? external_->output() : pair_.output(); }
+
+ private:
+  Controller<double> pair_;
+  std::unique_ptr<ExternalController> external_;
+};
 
 /// What the controller is given at each sample: the truth plus the scenario's [noise], or with
 /// estimator = "complementary" the estimate of the onboard estimator (onboard_estimator.hpp).
@@ -239,7 +259,7 @@ struct Simulator::Impl {
     const double rate = scenario.control_rate_hz, dt_s = 1.0 / rate;
     const long long n = control_steps(scenario);
     const Reference<double>& reference = as_reference(scenario.reference);
-    Controller<double> controller(scenario.kind, controller_params(scenario));
+    RunController controller(scenario);
     ControllerView view(scenario);
     SaturationTimer saturation(scenario);
     integrator->reset();

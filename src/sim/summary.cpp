@@ -1,6 +1,7 @@
 #include <bioquad/sim/summary.hpp>
 
 #include <bioquad/sim/escape.hpp>
+#include <bioquad/sim/external_controller.hpp>
 
 #include "schema_tables.hpp"
 
@@ -88,7 +89,7 @@ struct RunSettingsJson {
 const MetricFields& summary_metrics() noexcept { return metric_fields; }
 
 std::string format_summary(const RunSummary& s) {
-  std::string out = "bioquad_sim: " + one_line(s.scenario.name) + " / " + controller_name(s.scenario.kind) + ": " +
+  std::string out = "bioquad_sim: " + one_line(s.scenario.name) + " / " + scenario_controller_name(s.scenario) + ": " +
                     status_name(s.result.status);
   char buf[200];
   std::snprintf(buf, sizeof buf, " at t = %g s, %lld samples, wall %.3g s\n", s.result.t_end_s, s.metrics.samples,
@@ -110,7 +111,7 @@ void write_summary_json(BufferedWriter& out, const RunSummary& s) {
   Json j;
   j["bioquad_version"] = BIOQUAD_VERSION_STRING;
   j["scenario"] = s.scenario.name;
-  j["controller"] = controller_name(s.scenario.kind);
+  j["controller"] = scenario_controller_name(s.scenario);
   j["status"] = status_name(s.result.status);
   j["fault"] = failed ? Json(s.result.fault) : Json(nullptr);
   j["fault_cause"] = failed ? Json(fault_name(s.result.cause)) : Json(nullptr);

@@ -1,6 +1,7 @@
 // validate(): whether a scenario can run. Each value against its range in the schema's tables
 // (schema_tables.hpp), then the rules that relate keys, in the order of the file; the first problem is
 // reported with its key path.
+#include <bioquad/sim/external_controller.hpp>
 #include <bioquad/sim/scenario.hpp>
 #include <bioquad/sim/text.hpp>
 
@@ -336,7 +337,14 @@ std::optional<ScenarioError> validate(const Scenario& s) {
   if (s.noise) check_noise(c, *s.noise);
   if (s.motor) check_motor(c, *s.motor, s.vehicle);
   check_air_and_sensors(c, s);
-  return c.result();
+  if (std::optional<ScenarioError> first = c.result()) return first;
+  if (!s.external_controller.empty()) {  // an external controller's own requirements (external_controller.hpp)
+    const ExternalControllerEntry* e = find_external_controller(s.external_controller);
+    Scenario named = s;
+    if (e == nullptr) return ScenarioError{"controller.name", set_controller_by_name(named, s.external_controller).value_or("")};
+    if (e->check) return e->check(s);
+  }
+  return std::nullopt;
 }
 
 }  // namespace bioquad::sim

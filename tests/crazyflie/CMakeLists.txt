@@ -3,6 +3,21 @@
 bioquad_add_test(test_crazyflie_scenarios test_crazyflie_scenarios.cpp)
 target_link_libraries(test_crazyflie_scenarios PRIVATE bioquad_simcore)
 
+# bioquad_sim with a Crazyflie controller's name: without the firmware, one line saying how to build it in;
+# with it, cf-mellinger and cf-oot-bbi-fbsmc fly crazyflie_helix and track it (test_crazyflie_cli.py).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_EXECUTABLE)
+  if(bioquad_CRAZYFLIE_ENABLED)
+    set(bioquad_cf_cli_mode firmware)
+  else()
+    set(bioquad_cf_cli_mode no-firmware)
+  endif()
+  add_test(NAME crazyflie_cli
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_crazyflie_cli.py ${bioquad_cf_cli_mode}
+                   $<TARGET_FILE:bioquad_sim>)
+  set_tests_properties(crazyflie_cli PROPERTIES LABELS "crazyflie")
+endif()
+
 if(NOT bioquad_CRAZYFLIE_ENABLED)
   return()
 endif()
@@ -74,7 +89,6 @@ find_program(BIOQUAD_ARM_GCC arm-none-eabi-gcc)
 find_program(BIOQUAD_ARM_GXX arm-none-eabi-g++)
 find_program(BIOQUAD_ARM_SIZE arm-none-eabi-size)
 find_program(BIOQUAD_QEMU_ARM qemu-system-arm)
-find_package(Python3 COMPONENTS Interpreter)
 set(bioquad_cf_m4f_missing "")
 foreach(tool BIOQUAD_ARM_GCC BIOQUAD_ARM_GXX BIOQUAD_ARM_SIZE BIOQUAD_QEMU_ARM Python3_EXECUTABLE)
   if(NOT ${tool})

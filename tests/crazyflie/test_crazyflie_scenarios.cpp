@@ -3,6 +3,8 @@
 // values are computed here from the sources' numbers, not read back from the code under test.
 #include <bioquad/crazyflie.hpp>
 #include <bioquad/sim/crazyflie_scenario.hpp>
+#include <bioquad/sim/external_controller.hpp>
+#include <bioquad/sim/overrides.hpp>
 #include <bioquad/sim/scenario_file.hpp>
 #include <bioquad/sim/simulator.hpp>
 
@@ -212,6 +214,48 @@ TEST(CrazyflieScenario, BbFbsmcFliesTheScaledHelix) {
   const RunResult r = sim.run(error);
   EXPECT_EQ(r.status, RunStatus::complete) << r.fault;
   EXPECT_LT(error.max_m, 0.02);
+}
+
+// This program links no Crazyflie driver (as bioquad_sim without the firmware): a cf-* name, from a file, a flag
+// or a campaign's list, gets one line saying how to build the firmware in; any other unknown name the list.
+TEST(CrazyflieNames, WithoutTheFirmwareACrazyflieNameSaysHowToBuildItIn) {
+  ASSERT_TRUE(external_controller_names().empty());
+  ASSERT_TRUE(external_code_notice().empty());
+  Scenario s = *builtin_scenario("crazyflie_helix");
+  const std::optional<std::string> why = set_controller_by_name(s, "cf-mellinger", '\'');
+  ASSERT_TRUE(why);
+  EXPECT_EQ(why->find('\n'), std::string::npos);
+  EXPECT_EQ(why->rfind("controller 'cf-mellinger': the Crazyflie firmware's controllers are not in this build", 0), 0u) << *why;
+  EXPECT_NE(why->find("-DFETCHCONTENT_SOURCE_DIR_CRAZYFLIE_FIRMWARE="), std::string::npos) << *why;
+  EXPECT_NE(why->find("-DBIOQUAD_CRAZYFLIE=ON"), std::string::npos) << *why;
+  EXPECT_TRUE(s.external_controller.empty());  // nothing changed
+  EXPECT_EQ(std::string(controller_name(s.kind)), "bb-fbsmc");
+
+  const std::optional<std::string> other = set_controller_by_name(s, "pid", '\'');
+  ASSERT_TRUE(other);
+  EXPECT_EQ(other->rfind("unknown controller 'pid' (one of: cb-smc", 0), 0u) << *other;
+
+  std::string error;
+  const std::string file = "schema_version = 2\npreset = \"crazyflie\"\nduration_s = 1\n[reference]\nkind = \"hover\"\n"
+                           "p_W = [0, 0, 0]\n[controller]\nname = \"cf-pid\"\n";
+  EXPECT_FALSE(parse(file, error));
+  EXPECT_NE(error.find("controller.name: controller \"cf-pid\": the Crazyflie firmware's"), std::string::npos) << error;
+
+  const std::optional<LoadedScenario> loaded = parse(file.substr(0, file.find("[controller]")), error);
+  ASSERT_TRUE(loaded) << error;
+  ScenarioOverrides o;
+  o.controller = "cf-lee";
+  Scenario out;
+  const std::optional<std::string> flag = apply_overrides(*loaded, o, out);
+  ASSERT_TRUE(flag);
+  EXPECT_EQ(flag->rfind("--controller: controller 'cf-lee': the Crazyflie firmware's", 0), 0u) << *flag;
+
+  // a pair's name sets the pair and clears an external controller
+  s.external_controller = "cf-lee";
+  EXPECT_FALSE(set_controller_by_name(s, "bbi-lee"));
+  EXPECT_TRUE(s.external_controller.empty());
+  EXPECT_EQ(std::string(controller_name(s.kind)), "bbi-lee");
+  EXPECT_EQ(scenario_controller_name(s), "bbi-lee");
 }
 
 }  // namespace

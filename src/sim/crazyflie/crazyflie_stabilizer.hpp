@@ -45,8 +45,9 @@ extern "C" {
 
 namespace bioquad::sim {
 
-/// The firmware's five controllers, and its out-of-tree slot holding bioquad's bb-fbsmc
-/// (examples/crazyflie/bioquad_oot_controller.hpp; its gains: bioquad_oot::set_params()).
+/// The firmware's five controllers, and its out-of-tree slot holding a bioquad pair
+/// (examples/crazyflie/bioquad_oot_controller.hpp; its pair and gains: bioquad_oot::set_kind(), set_params();
+/// bb-fbsmc until set).
 enum class CrazyflieController { pid, mellinger, indi, brescianini, lee, oot };
 
 /// "cf-pid", "cf-mellinger", "cf-indi", "cf-brescianini", "cf-lee", "cf-oot-bb-fbsmc".

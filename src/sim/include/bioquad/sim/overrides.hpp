@@ -31,7 +31,7 @@ bool apply_setting(Scenario& s, const std::string& assignment, std::string& why)
 
 /// The overrides of a run, in the order they are applied.
 struct ScenarioOverrides {
-  std::optional<ControllerKind> controller;
+  std::optional<std::string> controller;  ///< a name of all_controller_names() (external_controller.hpp)
   std::optional<double> duration_s, control_rate_hz, log_rate_hz;
   std::optional<Method> method;
   std::optional<int> substeps;
@@ -41,7 +41,7 @@ struct ScenarioOverrides {
 };
 /// How messages name each override: bioquad_sim's flags by default.
 struct OverrideNames {
-  const char *duration = "--duration", *rate = "--rate", *log_rate = "--log-rate", *substeps = "--substeps",
+  const char *controller = "--controller", *duration = "--duration", *rate = "--rate", *log_rate = "--log-rate", *substeps = "--substeps",
              *set = "--set", *rtol = "--rtol", *atol = "--atol", *seed = "--seed";
 };
 /// The loaded scenario with the overrides applied, in `s`; or why it cannot run: "NAME: why" for a value

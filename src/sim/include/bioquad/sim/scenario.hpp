@@ -151,6 +151,9 @@ struct Scenario {
                                          ///< is not read: controller_params() sets it from loop_rates
   LoopRates loop_rates;
   ControllerKind kind;
+  /// A controller of the external table by name (external_controller.hpp, e.g. "cf-mellinger"), flown
+  /// instead of the pair `kind`; empty: the pair.
+  std::string external_controller;
   PlantState<double> initial_state;
   ReferenceVariant reference;
   Disturbances disturbance;
