@@ -216,6 +216,61 @@ TEST(CrazyflieScenario, BbFbsmcFliesTheScaledHelix) {
   EXPECT_LT(error.max_m, 0.02);
 }
 
+/// The position error at every 10th sample.
+class ErrorTrace final : public SampleObserver {
+ public:
+  bool on_sample(const Sample& s) override {
+    if (s.k % 10 == 0) e.push_back(s.state.p_W - s.reference.p_W);
+    return true;
+  }
+  std::vector<Vec3<double>> e;
+};
+
+// GIVEN every pair of the list (bioquad's laws and the baselines lee, px4, indi) with [P]'s gains on [P]'s
+// vehicle, and the same pair with scale_gains()'s gains on that vehicle given the Crazyflie's mass and
+// inertia (its rotors' thrust and torque coefficients scaled with the mass, so the hover rotor speed and
+// thrust-to-weight stay [P]'s)
+// WHEN both fly off the same small offset (2 cm, 0.02 rad: no limit binds)
+// THEN the errors follow the same trajectory in time: the rule keeps every closed-loop pole. The expected
+// trajectory is [P]'s own flight, not the rule's arithmetic. What remains is the gyroscopic coupling
+// (I_y - I_z) / I_x, which the Crazyflie's inertia ratios change, second order in the small rates.
+TEST(CrazyflieGains, TheRuleKeepsEveryPairsClosedLoop) {
+  Scenario paper = default_scenario("p");
+  paper.duration_s = 2;
+  paper.initial_state.p_W = {0.02, -0.015, 0.01};
+  paper.initial_state.euler = {0.02, -0.01, 0.015};
+  paper.reference = Hover<double>{};
+  const VehicleParams<double> cf = crazyflie_vehicle<double>();
+  Scenario scaled = paper;
+  const double m = cf.mass_kg / paper.vehicle.mass_kg;
+  scaled.vehicle.mass_kg = cf.mass_kg;
+  scaled.vehicle.inertia_kgm2 = cf.inertia_kgm2;
+  scaled.vehicle.thrust_coeff *= m;
+  scaled.vehicle.drag_coeff *= m;
+  scaled.controller = scale_gains(paper.controller, paper.controller.model, scaled.vehicle);
+  for (const auto& k : controller_kinds) {
+    SCOPED_TRACE(k.name);
+    paper.kind = scaled.kind = k.kind;
+    // [P]'s literal BSMC needs its 10 kHz; the others fly at the firmware's 1 kHz (paper-notes C11)
+    const bool literal = k.kind.attitude == AttitudeLaw::euler_angle_loop && k.kind.rate == RateLaw::bio_sliding_mode;
+    paper.control_rate_hz = scaled.control_rate_hz = literal ? 10000 : 1000;
+    ASSERT_FALSE(validate(scaled)) << validate(scaled)->what();
+    ErrorTrace a, b;
+    const RunResult ra = Simulator(paper).run(a), rb = Simulator(scaled).run(b);
+    ASSERT_EQ(ra.status, RunStatus::complete) << ra.fault;
+    ASSERT_EQ(rb.status, RunStatus::complete) << rb.fault;
+    ASSERT_EQ(a.e.size(), b.e.size());
+    double worst = 0, moved = 0;
+    for (std::size_t i = 0; i < a.e.size(); ++i) {
+      worst = std::max(worst, (a.e[i] - b.e[i]).norm());
+      moved = std::max(moved, (a.e[i] - a.e.front()).norm());
+    }
+    EXPECT_LT(worst, 0.01 * paper.initial_state.p_W.norm());
+    EXPECT_GT(moved, 0.5 * paper.initial_state.p_W.norm());  // the loop acted: not two vehicles at rest
+    std::printf("%-10s |e_P - e_cf| max %.3g of the offset\n", k.name, worst / paper.initial_state.p_W.norm());
+  }
+}
+
 // This program links no Crazyflie driver (as bioquad_sim without the firmware): a cf-* name, from a file, a flag
 // or a campaign's list, gets one line saying how to build the firmware in; any other unknown name the list.
 TEST(CrazyflieNames, WithoutTheFirmwareACrazyflieNameSaysHowToBuildItIn) {
