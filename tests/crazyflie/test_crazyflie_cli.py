@@ -12,9 +12,12 @@ import math
 import re
 import subprocess
 import sys
+import tempfile
 import unittest
+from pathlib import Path
 
 SIM = ""
+SOURCE = Path(__file__).resolve().parents[2]
 EXIT_USAGE = 2  # docs/simulator.md, "Exit status": what an unknown controller gets
 
 
@@ -87,6 +90,54 @@ class WithTheFirmware(unittest.TestCase):
                 self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
                 for w in words:
                     self.assertIn(w, r.stderr)
+
+    def test_a_flight_does_not_depend_on_the_flights_before_it(self):
+        # cf-pid and cf-indi share the firmware's PID statics, cf-brescianini has its own, cf-oot-* the slot's
+        # static pair: 1 or 4 threads give the same rows, and each row is what bioquad_sim gives flying that
+        # flight alone in a fresh process (bioquad_campaign --rerun)
+        campaign = Path(SIM).with_name("bioquad_campaign")
+        base = SOURCE / "examples" / "campaigns" / "crazyflie_gusty.toml"
+        with tempfile.TemporaryDirectory() as tmp:
+            spec = Path(tmp) / "c.toml"
+            spec.write_text(f'schema_version = 1\nname = "threads"\nscenario = "{base}"\nflights = 4\nseed = 5\n'
+                            'duration_s = 2\ncontrol_rate_hz = 1000\nintegrator = "rk4"\n'
+                            'controllers = ["cf-pid", "cf-indi", "cf-brescianini", "cf-oot-bbi-lee", "cf-oot-bb-fbsmc", '
+                            '"cf-mellinger"]\n'
+                            '[[vary]]\nkey = "vehicle.mass_kg"\ndistribution = "uniform"\nmin = -0.2\nmax = 0.2\n'
+                            'apply = "relative"\n')
+            rows = []
+            for threads in (1, 4):
+                out = Path(tmp) / f"rows{threads}.csv"
+                r = subprocess.run([str(campaign), str(spec), "--out", str(out), "--threads", str(threads), "--quiet"],
+                                   capture_output=True, text=True, timeout=600)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                lines = [l for l in out.read_text().splitlines() if not l.startswith("#")]
+                rows.append([lines[0]] + sorted(lines[1:]))  # the header, then the rows by flight
+            self.assertEqual(len(rows[0]), 1 + 4 * 6)
+            self.assertEqual(rows[0][0], rows[1][0])
+            header = rows[0][0].split(",")
+            # cf-indi keeps a residue of its own statics from flight to flight that neither its init nor the
+            # driver's reset reaches (docs/crazyflie.md): its rows agree to 1e-2 of its RMS error (2e-3 measured),
+            # every other controller's bit for bit
+            for one, four in zip(rows[0][1:], rows[1][1:]):
+                a, b = dict(zip(header, one.split(","))), dict(zip(header, four.split(",")))
+                if a["controller"] == "cf-indi":
+                    self.assertLess(abs(float(a["rms_position_error_m"]) / float(b["rms_position_error_m"]) - 1), 1e-2)
+                else:
+                    self.assertEqual(one, four, a["controller"])
+            for line in rows[0][1:]:
+                row = dict(zip(header, line.split(",")))
+                if row["flight"] != "3" or row["controller"] not in ("cf-pid", "cf-indi", "cf-brescianini", "cf-oot-bbi-lee"):
+                    continue
+                cmd = subprocess.run([str(campaign), str(spec), "--rerun", "3", "--controller", row["controller"]],
+                                     capture_output=True, text=True, check=True).stdout.split()
+                self.assertEqual(cmd[0], "bioquad_sim")
+                alone = subprocess.run([SIM] + cmd[1:] + ["--quiet", "--summary", "-"], capture_output=True, text=True)
+                m = json.loads(alone.stdout)["metrics"]
+                if row["controller"] == "cf-indi":
+                    self.assertLess(abs(float(row["rms_position_error_m"]) / m["rms_position_error_m"] - 1), 1e-2)
+                else:
+                    self.assertEqual(float(row["rms_position_error_m"]), m["rms_position_error_m"], row["controller"])
 
     def test_it_says_it_links_gpl_code(self):
         for flag in ("--version", "--help"):

@@ -17,14 +17,15 @@
 namespace bioquad::sim {
 namespace {
 
-/// The firmware's PID, INDI and Brescianini keep their state in file-scope statics, and the out-of-tree slot
-/// holds one pair in static storage: a run of one of them holds its lock for its life, so the campaign's
+/// The firmware's PID, INDI and Brescianini keep their state in file-scope statics (INDI runs the PID's own
+/// position and attitude controllers: one lock for both), and the out-of-tree slot holds one pair in static
+/// storage: a run of one of them holds its lock for its life, from before its first init, so the campaign's
 /// threads fly them one at a time (Mellinger and Lee keep theirs in the driver).
 std::mutex& lock_of(CrazyflieController c) {
-  static std::mutex pid, indi, brescianini, oot, none;
+  static std::mutex pid_and_indi, brescianini, oot, none;
   switch (c) {
-    case CrazyflieController::pid: return pid;
-    case CrazyflieController::indi: return indi;
+    case CrazyflieController::pid:
+    case CrazyflieController::indi: return pid_and_indi;
     case CrazyflieController::brescianini: return brescianini;
     case CrazyflieController::oot: return oot;
     case CrazyflieController::mellinger:
@@ -40,8 +41,9 @@ bool needs_lock(CrazyflieController c) {
 class CrazyflieRun final : public ExternalController {
  public:
   CrazyflieRun(CrazyflieController c, const Scenario& s)
-      : lock_(lock_of(c), std::defer_lock), controller_(c), stabilizer_(c, s.controller.model) {
-    if (needs_lock(c)) lock_.lock();
+      : lock_(needs_lock(c) ? std::unique_lock<std::mutex>(lock_of(c)) : std::unique_lock<std::mutex>()),
+        controller_(c),
+        stabilizer_(c, s.controller.model) {  // after lock_: its constructor runs the controller's init
     if (c == CrazyflieController::oot) {
       bioquad_oot::set_kind(s.kind);
       bioquad_oot::set_params(controller_params(s));

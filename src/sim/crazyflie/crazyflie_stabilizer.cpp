@@ -3,13 +3,16 @@
 #include "crazyflie_stabilizer.hpp"
 
 extern "C" {
+#include "attitude_controller.h"
 #include "physicalConstants.h"
+#include "position_controller.h"
 #include "platform_defaults.h"
 }
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <mutex>
 
 namespace bioquad::sim {
 
@@ -71,6 +74,40 @@ void CrazyflieStabilizer::reset() noexcept {
     case CrazyflieController::brescianini: controllerBrescianiniInit(); break;
     case CrazyflieController::lee: controllerLeeInit(&lee_); break;
     case CrazyflieController::oot: controllerOutOfTreeInit(); break;
+  }
+  prime();
+}
+
+void CrazyflieStabilizer::prime() noexcept {
+  // The PID, INDI and Brescianini keep state in file-scope statics that their init leaves after a process's
+  // first flight (isInit guards, the PID's attitude PIDs and last setpoint mode, the commands each holds
+  // between its loops' ticks). Their own resets (the PID's, which the PID runs when the setpoint mode
+  // changes), then one call on an all-zero setpoint and sensors and a level vehicle at rest at the origin,
+  // at a tick where every loop runs (10: attitude and position), put every static in the same state before
+  // each flight, whatever flew before it in the process (the commands it holds until its loops first run
+  // are that call's). Not quite for INDI: a residue of its own statics that neither its init nor this
+  // clears stays (docs/crazyflie.md: 2e-3 of its RMS error).
+  if (controller_ != CrazyflieController::pid && controller_ != CrazyflieController::indi &&
+      controller_ != CrazyflieController::brescianini)
+    return;
+  if (controller_ != CrazyflieController::brescianini) {  // the PID's position and attitude PIDs, which INDI runs too
+    attitudeControllerResetAllPID(0, 0, 0);
+    positionControllerResetAllPID(0, 0, 0);
+    positionControllerResetAllfilters();
+  }
+  const setpoint_t setpoint{};
+  const sensorData_t sensors{};
+  state_t state{};
+  state.attitudeQuaternion.w = 1;  // level: a zero quaternion is no attitude
+  control_t control{};
+  constexpr stabilizerStep_t every_loop = 10;
+  switch (controller_) {
+    case CrazyflieController::pid: controllerPid(&control, &setpoint, &sensors, &state, every_loop); break;
+    case CrazyflieController::indi: controllerINDI(&control, &setpoint, &sensors, &state, every_loop); break;
+    case CrazyflieController::brescianini:
+      controllerBrescianini(&control, &setpoint, &sensors, &state, every_loop);
+      break;
+    default: break;
   }
 }
 
@@ -161,7 +198,13 @@ void CrazyflieStabilizer::run_controller() noexcept {
 
 void CrazyflieStabilizer::to_rotors() noexcept {
   motors_thrust_uncapped_t uncapped{};
-  powerDistribution(&control_, &uncapped);
+  {
+    // power_distribution_quadrotor.c's force-torque mode keeps its motor forces in a function-scope static:
+    // one call at a time across the drivers of a process (a campaign's threads)
+    static std::mutex power_distribution;
+    const std::lock_guard<std::mutex> one_at_a_time(power_distribution);
+    powerDistribution(&control_, &uncapped);
+  }
   // stabilizer.c's batteryCompensation(), i.e. motors.c: the command is a thrust, (PWM / 65535) THRUST_MAX;
   // below THRUST_MIN the motor stops, else it gets the voltage of that thrust as a ratio of the battery's.
   motors_thrust_uncapped_t compensated{};

@@ -21,7 +21,8 @@
 ///
 /// Its reset()/update()/output() fit bioquad's flight-controller interface (flight_controller.hpp,
 /// flight_controller_of()). The firmware's PID, INDI and Brescianini controllers keep their state in
-/// file-scope statics: one driver of each of those at a time.
+/// file-scope statics: one driver of each of those at a time (PID and INDI share the PID's). reset() puts
+/// those statics in the same state before every flight (INDI up to a residue, docs/crazyflie.md).
 
 #include <bioquad/crazyflie.hpp>
 #include <bioquad/mixer.hpp>
@@ -96,6 +97,7 @@ class CrazyflieStabilizer {
   std::uint32_t tick() const noexcept { return tick_; }
 
  private:
+  void prime() noexcept;
   void fill(const ReferenceSample<double>& reference, const PlantState<double>& measured, double dt_s) noexcept;
   void run_controller() noexcept;
   void to_rotors() noexcept;
