@@ -297,9 +297,9 @@ def render(clean, stats, costs, names, pairs, meta, wall_s, figs):
     out.append(f"Under the campaign, `{camp_rank[0]}` ranks first (pass rate, then median error). The best of the "
                f"firmware's is `{cbest_fw}`: {fw['pass']}/{fw['flights']} passed, median {mm(fw['median_rms'] or math.nan)} mm; "
                f"the best bioquad pair `{cbest_bq}`: {bq['pass']}/{bq['flights']}, median {mm(bq['median_rms'] or math.nan)} mm. "
-               + (f"`{cbest_fw}`'s median error is {bq['median_rms'] / fw['median_rms']:.2g} times smaller. "
+               + (f"`{cbest_bq}`'s median error is {bq['median_rms'] / fw['median_rms']:.2g} times `{cbest_fw}`'s. "
                   if fw["median_rms"] and bq["median_rms"] and fw["median_rms"] < bq["median_rms"] else
-                  f"`{cbest_bq}`'s median error is {fw['median_rms'] / bq['median_rms']:.2g} times smaller. "
+                  f"`{cbest_fw}`'s median error is {fw['median_rms'] / bq['median_rms']:.2g} times `{cbest_bq}`'s. "
                   if fw["median_rms"] and bq["median_rms"] else "")
                + f"With {flights} flights per controller a pass rate moves in steps of {100 / flights:.1f} %: differences of "
                f"one or two flights are not a ranking.")
