@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerate docs/crazyflie.md's comparison (its section "The comparison", and docs/figures/crazyflie_*.png):
 # every Crazyflie firmware controller and every bioquad pair in the firmware's controller slot on the four
-# Crazyflie scenarios and under examples/campaigns/crazyflie.toml (about 3 minutes on two cores, run at
+# Crazyflie scenarios and under examples/campaigns/crazyflie.toml (about 4 minutes on two cores, run at
 # low priority). Needs a build with the Crazyflie firmware (docs/crazyflie.md); builds bioquad_sim and
 # bioquad_campaign there. Extra arguments go to scripts/crazyflie_doc.py (e.g. --jobs 1).
 set -euo pipefail
