@@ -3,6 +3,8 @@
 // values are computed here from the sources' numbers, not read back from the code under test.
 #include <bioquad/crazyflie.hpp>
 #include <bioquad/sim/crazyflie_scenario.hpp>
+#include <bioquad/sim/external_controller.hpp>
+#include <bioquad/sim/overrides.hpp>
 #include <bioquad/sim/scenario_file.hpp>
 #include <bioquad/sim/simulator.hpp>
 
@@ -212,6 +214,103 @@ TEST(CrazyflieScenario, BbFbsmcFliesTheScaledHelix) {
   const RunResult r = sim.run(error);
   EXPECT_EQ(r.status, RunStatus::complete) << r.fault;
   EXPECT_LT(error.max_m, 0.02);
+}
+
+/// The position error at every 10th sample.
+class ErrorTrace final : public SampleObserver {
+ public:
+  bool on_sample(const Sample& s) override {
+    if (s.k % 10 == 0) e.push_back(s.state.p_W - s.reference.p_W);
+    return true;
+  }
+  std::vector<Vec3<double>> e;
+};
+
+// GIVEN every pair of the list (bioquad's laws and the baselines lee, px4, indi) with [P]'s gains on [P]'s
+// vehicle, and the same pair with scale_gains()'s gains on that vehicle given the Crazyflie's mass and
+// inertia (its rotors' thrust and torque coefficients scaled with the mass, so the hover rotor speed and
+// thrust-to-weight stay [P]'s)
+// WHEN both fly off the same small offset (2 cm, 0.02 rad: no limit binds)
+// THEN the errors follow the same trajectory in time: the rule keeps every closed-loop pole. The expected
+// trajectory is [P]'s own flight, not the rule's arithmetic. What remains is the gyroscopic coupling
+// (I_y - I_z) / I_x, which the Crazyflie's inertia ratios change, second order in the small rates.
+TEST(CrazyflieGains, TheRuleKeepsEveryPairsClosedLoop) {
+  Scenario paper = default_scenario("p");
+  paper.duration_s = 2;
+  paper.initial_state.p_W = {0.02, -0.015, 0.01};
+  paper.initial_state.euler = {0.02, -0.01, 0.015};
+  paper.reference = Hover<double>{};
+  const VehicleParams<double> cf = crazyflie_vehicle<double>();
+  Scenario scaled = paper;
+  const double m = cf.mass_kg / paper.vehicle.mass_kg;
+  scaled.vehicle.mass_kg = cf.mass_kg;
+  scaled.vehicle.inertia_kgm2 = cf.inertia_kgm2;
+  scaled.vehicle.thrust_coeff *= m;
+  scaled.vehicle.drag_coeff *= m;
+  scaled.controller = scale_gains(paper.controller, paper.controller.model, scaled.vehicle);
+  for (const auto& k : controller_kinds) {
+    SCOPED_TRACE(k.name);
+    paper.kind = scaled.kind = k.kind;
+    // [P]'s literal BSMC needs its 10 kHz; the others fly at the firmware's 1 kHz (paper-notes C11)
+    const bool literal = k.kind.attitude == AttitudeLaw::euler_angle_loop && k.kind.rate == RateLaw::bio_sliding_mode;
+    paper.control_rate_hz = scaled.control_rate_hz = literal ? 10000 : 1000;
+    ASSERT_FALSE(validate(scaled)) << validate(scaled)->what();
+    ErrorTrace a, b;
+    const RunResult ra = Simulator(paper).run(a), rb = Simulator(scaled).run(b);
+    ASSERT_EQ(ra.status, RunStatus::complete) << ra.fault;
+    ASSERT_EQ(rb.status, RunStatus::complete) << rb.fault;
+    ASSERT_EQ(a.e.size(), b.e.size());
+    double worst = 0, moved = 0;
+    for (std::size_t i = 0; i < a.e.size(); ++i) {
+      worst = std::max(worst, (a.e[i] - b.e[i]).norm());
+      moved = std::max(moved, (a.e[i] - a.e.front()).norm());
+    }
+    EXPECT_LT(worst, 0.01 * paper.initial_state.p_W.norm());
+    EXPECT_GT(moved, 0.5 * paper.initial_state.p_W.norm());  // the loop acted: not two vehicles at rest
+    std::printf("%-10s |e_P - e_cf| max %.3g of the offset\n", k.name, worst / paper.initial_state.p_W.norm());
+  }
+}
+
+// This program links no Crazyflie driver (as bioquad_sim without the firmware): a cf-* name, from a file, a flag
+// or a campaign's list, gets one line saying how to build the firmware in; any other unknown name the list.
+TEST(CrazyflieNames, WithoutTheFirmwareACrazyflieNameSaysHowToBuildItIn) {
+  ASSERT_TRUE(external_controller_names().empty());
+  ASSERT_TRUE(external_code_notice().empty());
+  Scenario s = *builtin_scenario("crazyflie_helix");
+  const std::optional<std::string> why = set_controller_by_name(s, "cf-mellinger", '\'');
+  ASSERT_TRUE(why);
+  EXPECT_EQ(why->find('\n'), std::string::npos);
+  EXPECT_EQ(why->rfind("controller 'cf-mellinger': the Crazyflie firmware's controllers are not in this build", 0), 0u) << *why;
+  EXPECT_NE(why->find("-DFETCHCONTENT_SOURCE_DIR_CRAZYFLIE_FIRMWARE="), std::string::npos) << *why;
+  EXPECT_NE(why->find("-DBIOQUAD_CRAZYFLIE=ON"), std::string::npos) << *why;
+  EXPECT_TRUE(s.external_controller.empty());  // nothing changed
+  EXPECT_EQ(std::string(controller_name(s.kind)), "bb-fbsmc");
+
+  const std::optional<std::string> other = set_controller_by_name(s, "pid", '\'');
+  ASSERT_TRUE(other);
+  EXPECT_EQ(other->rfind("unknown controller 'pid' (one of: cb-smc", 0), 0u) << *other;
+
+  std::string error;
+  const std::string file = "schema_version = 2\npreset = \"crazyflie\"\nduration_s = 1\n[reference]\nkind = \"hover\"\n"
+                           "p_W = [0, 0, 0]\n[controller]\nname = \"cf-pid\"\n";
+  EXPECT_FALSE(parse(file, error));
+  EXPECT_NE(error.find("controller.name: controller \"cf-pid\": the Crazyflie firmware's"), std::string::npos) << error;
+
+  const std::optional<LoadedScenario> loaded = parse(file.substr(0, file.find("[controller]")), error);
+  ASSERT_TRUE(loaded) << error;
+  ScenarioOverrides o;
+  o.controller = "cf-lee";
+  Scenario out;
+  const std::optional<std::string> flag = apply_overrides(*loaded, o, out);
+  ASSERT_TRUE(flag);
+  EXPECT_EQ(flag->rfind("--controller: controller 'cf-lee': the Crazyflie firmware's", 0), 0u) << *flag;
+
+  // a pair's name sets the pair and clears an external controller
+  s.external_controller = "cf-lee";
+  EXPECT_FALSE(set_controller_by_name(s, "bbi-lee"));
+  EXPECT_TRUE(s.external_controller.empty());
+  EXPECT_EQ(std::string(controller_name(s.kind)), "bbi-lee");
+  EXPECT_EQ(scenario_controller_name(s), "bbi-lee");
 }
 
 }  // namespace
