@@ -30,7 +30,7 @@ template <typename Scalar> struct AngleParams {
 
 template <typename Scalar> struct AngleState {
   Vec3<Scalar> euler_c_prev = Vec3<Scalar>::Zero();  ///< previous angle command [rad]
-  bool primed = false;                              ///< euler_c_prev holds a command
+  Mask<Scalar> primed = false;                      ///< euler_c_prev holds a command (per drone with lanes)
 };
 
 /// [P] Eq. (13)'s sliding surface S = de_Omega + a1 e_Omega + a2 int e_Omega, and the k_e of Eq. (17):
@@ -127,22 +127,30 @@ template <typename Scalar> struct RateOutput {
 /// (`new_command`), and held in `feedforward` in between. Inputs are checked by the caller (the cascade).
 template <typename Scalar>
 Vec3<Scalar> angle_step_held(const AngleParams<Scalar>& prm, AngleState<Scalar>& st, Vec3<Scalar>& feedforward,
-                             bool& feedforward_valid, const Vec3<Scalar>& euler_c, const Vec3<Scalar>& euler,
+                             Mask<Scalar>& feedforward_valid, const Vec3<Scalar>& euler_c, const Vec3<Scalar>& euler,
                              bool new_command, Scalar command_period_s) noexcept {
   Vec3<Scalar> e = euler_c - euler;
   e.z() = wrap_pi(e.z());
   Vec3<Scalar> u_theta = prm.k_Theta.cwiseProduct(e);
   if (new_command) {
     feedforward_valid = prm.command_rate_feedforward && st.primed;
-    if (feedforward_valid) {
+    if (any(feedforward_valid)) {
       Vec3<Scalar> d = euler_c - st.euler_c_prev;
       d.z() = wrap_pi(d.z());
-      feedforward = d / command_period_s;
+      if constexpr (std::is_floating_point_v<Scalar>) {
+        feedforward = d / command_period_s;
+      } else {  // lanes (lane.hpp): in the drones whose feedforward is valid
+        assign_if(feedforward_valid, feedforward, d / command_period_s);
+      }
     }
     st.euler_c_prev = euler_c;
     st.primed = true;
   }
-  if (feedforward_valid) u_theta += feedforward;
+  if constexpr (std::is_floating_point_v<Scalar>) {
+    if (feedforward_valid) u_theta += feedforward;
+  } else {
+    assign_if(feedforward_valid, u_theta, u_theta + feedforward);
+  }
   return euler_rate_matrix_inverse(euler.x(), euler.y()) * u_theta;
 }
 
@@ -151,7 +159,7 @@ template <typename Scalar>
 Vec3<Scalar> angle_step(const AngleParams<Scalar>& prm, AngleState<Scalar>& st, const Vec3<Scalar>& euler_c,
                         const Vec3<Scalar>& euler, Scalar dt_s) noexcept {
   Vec3<Scalar> feedforward;
-  bool feedforward_valid = false;
+  Mask<Scalar> feedforward_valid = false;
   return angle_step_held(prm, st, feedforward, feedforward_valid, euler_c, euler, true, dt_s);
 }
 

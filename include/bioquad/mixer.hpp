@@ -50,17 +50,19 @@ template <typename Scalar> struct RotorAllocation {
 };
 
 /// Which parts of a command the saturation policy had to give up.
-struct MixerSaturation {
-  bool yaw = false;          ///< yaw torque reduced
-  bool thrust = false;       ///< collective thrust moved
-  bool roll_pitch = false;   ///< roll and pitch torques scaled down together
-  bool any() const noexcept { return yaw || thrust || roll_pitch; }
+/// Flag: bool, or per drone a mask of lanes (lane.hpp).
+template <typename Flag> struct MixerSaturationOf {
+  Flag yaw = false;          ///< yaw torque reduced
+  Flag thrust = false;       ///< collective thrust moved
+  Flag roll_pitch = false;   ///< roll and pitch torques scaled down together
+  Flag any() const noexcept { return yaw || thrust || roll_pitch; }
 };
+using MixerSaturation = MixerSaturationOf<bool>;
 
 template <typename Scalar> struct MixerOutput {
   Vec4<Scalar> rotor_speed_radps = Vec4<Scalar>::Zero();
   Wrench<Scalar> achieved;  ///< what the rotors produce at rotor_speed_radps (Eq. (4) forward)
-  MixerSaturation saturation;
+  MixerSaturationOf<Mask<Scalar>> saturation;
 };
 
 namespace detail {

@@ -48,7 +48,10 @@ template <typename Scalar> struct PositionParams {
 /// (Controller::set_params), not at every step. PositionParams itself stays plain data.
 template <typename Scalar> struct PositionDerived {
   Scalar tan_max_tilt = Scalar(0);  ///< tan(PositionParams::max_tilt_rad), the exact map's tilt limit
-  static PositionDerived of(const PositionParams<Scalar>& prm) noexcept { return {std::tan(prm.max_tilt_rad)}; }
+  static PositionDerived of(const PositionParams<Scalar>& prm) noexcept {
+    using std::tan;
+    return {tan(prm.max_tilt_rad)};
+  }
 };
 
 template <typename Scalar> struct PositionState {
@@ -60,7 +63,7 @@ template <typename Scalar> struct PositionState {
 template <typename Scalar> struct AttitudeTarget {
   Vec3<Scalar> euler_c = Vec3<Scalar>::Zero();  ///< (phi_c, theta_c, psi_c) [rad]
   Scalar thrust_N = Scalar(0);                  ///< T_K [N]
-  bool tilt_limited = false;
+  Mask<Scalar> tilt_limited = false;  ///< per drone with lanes (lane.hpp)
 };
 
 template <typename Scalar> struct PositionOutput {
@@ -85,7 +88,13 @@ AttitudeTarget<Scalar> acceleration_to_attitude(const PositionParams<Scalar>& pr
   const Scalar g = model.gravity_mps2;
   Vec3<Scalar> f = a_c_W + Vec3<Scalar>(0, 0, g);  // specific thrust the rotors must supply [m/s^2]
   AttitudeTarget<Scalar> t;
-  if (f.z() < prm.min_vertical_accel_mps2) f.z() = prm.min_vertical_accel_mps2;
+  // float and double: the branches as written (the firmware's code); lanes (lane.hpp): selects
+  constexpr bool plain = std::is_floating_point_v<Scalar>;
+  if constexpr (plain) {
+    if (f.z() < prm.min_vertical_accel_mps2) f.z() = prm.min_vertical_accel_mps2;
+  } else {
+    assign_if(f.z() < prm.min_vertical_accel_mps2, f.z(), prm.min_vertical_accel_mps2);
+  }
   const SinCos<Scalar> psi = elementary::chosen::sincos(psi_c);
   const Scalar cp = psi.cos, sp = psi.sin;
   Scalar bx = cp * f.x() + sp * f.y();   // horizontal command in the yaw frame
@@ -93,10 +102,17 @@ AttitudeTarget<Scalar> acceleration_to_attitude(const PositionParams<Scalar>& pr
   t.euler_c.z() = psi_c;
   if (prm.mapping == TiltMapping::exact) {
     const Scalar horiz = elementary::sqrt(bx * bx + by * by), horiz_max = f.z() * derived.tan_max_tilt;
-    if (horiz > horiz_max) {
-      bx *= horiz_max / horiz;
-      by *= horiz_max / horiz;
-      t.tilt_limited = true;
+    if constexpr (plain) {
+      if (horiz > horiz_max) {
+        bx *= horiz_max / horiz;
+        by *= horiz_max / horiz;
+        t.tilt_limited = true;
+      }
+    } else {
+      const Mask<Scalar> over = horiz > horiz_max;
+      assign_if(over, bx, bx * (horiz_max / horiz));
+      assign_if(over, by, by * (horiz_max / horiz));
+      t.tilt_limited = over;
     }
     const Scalar theta = elementary::chosen::atan2(bx, f.z());
     t.euler_c.y() = theta;
@@ -105,9 +121,14 @@ AttitudeTarget<Scalar> acceleration_to_attitude(const PositionParams<Scalar>& pr
     Scalar cos_theta;
     if constexpr (sizeof(Scalar) <= 4 || elementary::use_own<Scalar>) {
       const Scalar r_xz = elementary::sqrt(bx * bx + f.z() * f.z());
-      cos_theta = r_xz > Scalar(0) ? f.z() / r_xz : Scalar(1);
+      if constexpr (plain) {
+        cos_theta = r_xz > Scalar(0) ? f.z() / r_xz : Scalar(1);
+      } else {
+        cos_theta = select(r_xz > Scalar(0), f.z() / r_xz, Scalar(1));
+      }
     } else {
-      cos_theta = std::cos(theta);
+      using std::cos;
+      cos_theta = cos(theta);
     }
     t.euler_c.x() = elementary::chosen::atan2(-by * cos_theta, f.z());
     t.thrust_N = model.mass_kg * elementary::sqrt(bx * bx + by * by + f.z() * f.z());
@@ -115,9 +136,15 @@ AttitudeTarget<Scalar> acceleration_to_attitude(const PositionParams<Scalar>& pr
     // [P] Eq. (11): u_v1 = theta_c = a_x / g, u_v2 = phi_c = -a_y / g, T_K = k_t u_v3 = m (a_z + g)
     Scalar theta = bx / g, phi = -by / g;
     const Scalar lim = prm.max_tilt_rad;
-    t.tilt_limited = std::abs(theta) > lim || std::abs(phi) > lim;
-    theta = theta > lim ? lim : (theta < -lim ? -lim : theta);
-    phi = phi > lim ? lim : (phi < -lim ? -lim : phi);
+    if constexpr (plain) {
+      t.tilt_limited = std::abs(theta) > lim || std::abs(phi) > lim;
+      theta = theta > lim ? lim : (theta < -lim ? -lim : theta);
+      phi = phi > lim ? lim : (phi < -lim ? -lim : phi);
+    } else {
+      t.tilt_limited = abs(theta) > lim || abs(phi) > lim;
+      theta = select(theta > lim, lim, select(theta < -lim, -lim, theta));
+      phi = select(phi > lim, lim, select(phi < -lim, -lim, phi));
+    }
     t.euler_c.y() = theta;
     t.euler_c.x() = phi;
     const Scalar u_v3 = model.mass_kg / prm.k_t * f.z();

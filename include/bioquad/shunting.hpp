@@ -53,8 +53,15 @@ Vec3<Scalar> shunting_update(const ShuntingParams<Scalar>& prm, const Vec3<Scala
                              Scalar dt_s) noexcept {
   Vec3<Scalar> next;
   for (int i = 0; i < 3; ++i) {
-    const Scalar f = e[i] > Scalar(0) ? e[i] : Scalar(0);
-    const Scalar g = e[i] < Scalar(0) ? -e[i] : Scalar(0);
+    // float and double: the branches as written (the firmware's code); lanes (lane.hpp): selects
+    Scalar f, g;
+    if constexpr (std::is_floating_point_v<Scalar>) {
+      f = e[i] > Scalar(0) ? e[i] : Scalar(0);
+      g = e[i] < Scalar(0) ? -e[i] : Scalar(0);
+    } else {
+      f = select(e[i] > Scalar(0), e[i], Scalar(0));
+      g = select(e[i] < Scalar(0), -e[i], Scalar(0));
+    }
     const Scalar lambda = prm.A[i] + f + g;
     const Scalar r = prm.B[i] * f + prm.D[i] * g;
     const Scalar x = lambda * dt_s;
@@ -63,7 +70,11 @@ Vec3<Scalar> shunting_update(const ShuntingParams<Scalar>& prm, const Vec3<Scala
     Scalar E = E_prev[i] + (r - lambda * E_prev[i]) * phi;
     // Rounding can land a hair outside for |e| >> A; the exact solution cannot (only when A >= 0: with
     // A = 0, the bounded integral of bio_integral_control.hpp, it is still a convex combination).
-    if (prm.A[i] >= Scalar(0)) E = E > prm.B[i] ? prm.B[i] : (E < prm.D[i] ? prm.D[i] : E);
+    if constexpr (std::is_floating_point_v<Scalar>) {
+      if (prm.A[i] >= Scalar(0)) E = E > prm.B[i] ? prm.B[i] : (E < prm.D[i] ? prm.D[i] : E);
+    } else {
+      assign_if(prm.A[i] >= Scalar(0), E, select(E > prm.B[i], prm.B[i], select(E < prm.D[i], prm.D[i], E)));
+    }
     next[i] = E;
   }
   return next;

@@ -43,6 +43,25 @@ template <> struct Constants<float> {
   static constexpr float singularity_cos() noexcept { return 1e-3f; }
 };
 
+/// The type of a comparison of two Scalars: bool for float and double; a mask of lanes for lane.hpp's
+/// Lane (one boolean per drone). A law keeps a per-drone flag as Mask<Scalar>.
+template <typename Scalar> struct MaskOf { using type = bool; };
+template <typename Scalar> using Mask = typename MaskOf<Scalar>::type;
+
+/// c ? a : b. For float and double exactly the ternary; lane.hpp's overload selects lane by lane. The laws
+/// use it where a value depends on a comparison, so that they compile for lanes.
+template <typename Scalar, std::enable_if_t<std::is_arithmetic_v<Scalar>, int> = 0>
+constexpr Scalar select(bool c, Scalar a, NoDeduce<Scalar> b) noexcept {
+  return c ? a : b;
+}
+/// Whether c holds (for a mask of lanes: in any lane).
+constexpr bool any(bool c) noexcept { return c; }
+/// if (c) dst = value. lane.hpp's overload assigns in the lanes where c holds. (The laws keep their plain
+/// branches for float and double, the firmware's code, and use this on lanes.)
+template <typename Dst, typename Src> void assign_if(bool c, Dst& dst, const Src& value) noexcept {
+  if (c) dst = value;
+}
+
 template <typename Scalar> constexpr Scalar pi() noexcept { return Scalar(3.14159265358979323846); }
 
 /// Outcome of every step function. Anything but `ok` leaves the caller's state exactly as it was.

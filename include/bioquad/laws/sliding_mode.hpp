@@ -22,7 +22,7 @@ template <typename Scalar_, RateLaw Law> struct SlidingMode {
   /// What the angle loop keeps between its steps when it runs slower than the rate loop.
   struct Held {
     Vec3<Scalar> feedforward = Vec3<Scalar>::Zero();  ///< dTheta_c of the last command [rad/s]
-    bool feedforward_valid = false;                   ///< feedforward comes from two commands
+    Mask<Scalar> feedforward_valid = false;           ///< feedforward comes from two commands
     Vec3<Scalar> w_c_B = Vec3<Scalar>::Zero();        ///< the angle loop's last rate command [rad/s]
   };
   static constexpr const char* name = Law == RateLaw::sliding_mode_sign         ? "smc"

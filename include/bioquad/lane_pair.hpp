@@ -1,0 +1,208 @@
+#pragma once
+/// @file lane_pair.hpp
+/// [P]'s pairs (an outer Backstepping law with a SlidingMode attitude law, every loop at the control rate:
+/// FixedPair's laws) stepped for N drones at once, with Scalar = Lane<T, N> (lane.hpp), and the mixer of
+/// [P] Eq. (4) lane by lane. The laws are the same templates the scalar cascade steps (laws/*.hpp); only
+/// the composition differs from Cascade: a lane whose step is not finite does not stop the other lanes,
+/// so update() commits every lane and returns which lanes stepped finitely (the batched simulator stops
+/// the others). For Scalar = float or double LanePair is FixedPair's step, bit for bit (test_lane).
+/// Also: lane i of every struct the pair and the plant use, get and set (get_lane / set_lane).
+
+#include <bioquad/controllers.hpp>
+#include <bioquad/lane.hpp>
+#include <bioquad/reference.hpp>
+
+namespace bioquad {
+
+/// [P] Eq. (4) inverse with rotor limits, mix()'s policy lane by lane. The common case (no roll/pitch
+/// scaling, the whole yaw command fits with the commanded collective, by mix()'s margin) in every lane at
+/// once with mix()'s own operations; a lane outside it goes through the scalar mix() itself.
+template <typename T, int N>
+MixerOutput<Lane<T, N>> mix(const RotorAllocation<Lane<T, N>>& m, const Wrench<Lane<T, N>>& cmd) noexcept {
+  using L = Lane<T, N>;
+  using M = LaneMask<T, N>;
+  MixerOutput<L> out;
+  const L lo = m.speed_sq_min, hi = m.speed_sq_max, span = hi - lo;
+  const Vec4<L> rp = m.allocation_inverse.col(1) * cmd.tau_B.x() + m.allocation_inverse.col(2) * cmd.tau_B.y();
+  const Vec4<L> yaw = m.allocation_inverse.col(3) * cmd.tau_B.z();
+  const L commanded = m.allocation_inverse(0, 0) * cmd.thrust_N;
+  const L spread = rp.maxCoeff() - rp.minCoeff();
+  const L margin = hi * L(std::numeric_limits<T>::epsilon() * T(4096)), in_lo = lo + margin, in_hi = hi - margin;
+  M common = !(spread > span);
+  for (int i = 0; i < 4; ++i) {
+    const L base = commanded + rp[i], w = base + yaw[i];
+    common = common && base >= in_lo && base <= in_hi && w >= in_lo && w <= in_hi;
+  }
+  Vec4<L> speed_sq = ((rp + L(1) * yaw).array() + commanded).matrix().cwiseMax(lo).cwiseMin(hi);
+  for (int i = 0; i < 4; ++i) out.rotor_speed_radps[i] = sqrt(speed_sq[i]);
+  if (!all(common)) {
+    for (int l = 0; l < N; ++l) {
+      if (common[l]) continue;
+      RotorAllocation<T> a;
+      a.allocation = get_lane(m.allocation, l);
+      a.allocation_inverse = get_lane(m.allocation_inverse, l);
+      a.speed_sq_min = m.speed_sq_min[l];
+      a.speed_sq_max = m.speed_sq_max[l];
+      const MixerOutput<T> o = mix(a, Wrench<T>{cmd.thrust_N[l], get_lane(cmd.tau_B, l)});
+      set_lane(out.rotor_speed_radps, l, o.rotor_speed_radps);
+      out.saturation.yaw.set(l, o.saturation.yaw);
+      out.saturation.thrust.set(l, o.saturation.thrust);
+      out.saturation.roll_pitch.set(l, o.saturation.roll_pitch);
+    }
+  }
+  out.achieved = m.wrench(out.rotor_speed_radps);
+  return out;
+}
+
+/// [P]'s pair Position-Rate (e.g. bb-fbsmc), every loop at the control rate, for any Scalar.
+template <typename Scalar_, PositionLaw Position, RateLaw Rate> class LanePair {
+ public:
+  using Scalar = Scalar_;
+  using Outer = Backstepping<Scalar, Position>;
+  using Attitude = SlidingMode<Scalar, Rate>;
+  struct Params {
+    VehicleParams<Scalar> model;
+    typename Outer::Params outer;
+    typename Attitude::Params attitude;
+  };
+  struct State {
+    typename Outer::State outer;
+    typename Attitude::State attitude;
+  };
+
+  LanePair() noexcept { set_params(Params{}); }
+  void set_params(const Params& prm) noexcept {
+    params_ = prm;
+    allocation_ = RotorAllocation<Scalar>::make(prm.model);
+  }
+  void reset() noexcept { state_ = State{}; }
+
+  /// One control step of every lane (Cascade::step's sequence with every loop due): the lanes whose
+  /// inputs, every value the laws check and the rotor speeds are finite. Every lane is committed.
+  Mask<Scalar> update(const ReferenceSample<Scalar>& ref, const PlantState<Scalar>& meas, Scalar dt_s) noexcept {
+    const Measured<Scalar> m{meas, false, Mat3<Scalar>::Identity()};
+    OuterOutput<Scalar> outer;
+    typename Outer::State outer_next;
+    Scalar residue = Outer::update(params_.outer, params_.model, state_.outer, outer_next, ref, m, dt_s, outer);
+    typename Attitude::Held held;
+    typename Attitude::State attitude_next;
+    AttitudeOutput<Scalar> attitude;
+    const AttitudeInput<Scalar> in{outer, m, LoopDivisors{}, true, true, true, dt_s};
+    residue += Attitude::update(params_.attitude, params_.model, state_.attitude, attitude_next, held, in, attitude);
+    const MixerOutput<Scalar> mixer = mix(allocation_, attitude.command);
+    residue += finite_residue(meas.p_W) + finite_residue(meas.v_W) + finite_residue(meas.euler) +
+               finite_residue(meas.w_B) + finite_residue(ref.p_W) + finite_residue(ref.v_W) + finite_residue(ref.a_W) +
+               finite_residue(ref.psi) + finite_residue(attitude.w_c_B) + finite_residue(mixer.rotor_speed_radps);
+    Outer::commit(state_.outer, outer_next, true, m, mixer);
+    Attitude::commit(state_.attitude, attitude_next, mixer);
+    output_.position = outer.position;
+    output_.w_c_B = attitude.w_c_B;
+    output_.rate = attitude.rate;
+    output_.command = attitude.command;
+    output_.mixer = mixer;
+    output_.position_ran = output_.attitude_ran = true;
+    return residue == Scalar(0);
+  }
+
+  const CascadeOutput<Scalar>& output() const noexcept { return output_; }
+  const State& state() const noexcept { return state_; }
+  State& state() noexcept { return state_; }
+  const Params& params() const noexcept { return params_; }
+  const RotorAllocation<Scalar>& allocation() const noexcept { return allocation_; }
+
+ private:
+  Params params_;
+  RotorAllocation<Scalar> allocation_;
+  State state_;
+  CascadeOutput<Scalar> output_;
+};
+
+// ---- lane i of the structs --------------------------------------------------------------------------------
+// One function per struct lists its members once: f(lane member, scalar member) for each. Fields that
+// choose a code path (PositionParams::mapping, AngleParams::command_rate_feedforward) are one value for
+// every lane: same_paths() tells whether drones can share a lane group.
+
+namespace detail {
+template <class A, class B, class F> void fields(ShuntingParams<A>& a, ShuntingParams<B>& b, F&& f) {
+  f(a.A, b.A), f(a.B, b.B), f(a.D, b.D);
+}
+template <class A, class B, class F> void fields(ShuntingState<A>& a, ShuntingState<B>& b, F&& f) { f(a.E, b.E); }
+template <class A, class B, class F> void fields(VehicleParams<A>& a, VehicleParams<B>& b, F&& f) {
+  f(a.mass_kg, b.mass_kg), f(a.gravity_mps2, b.gravity_mps2), f(a.arm_m, b.arm_m), f(a.thrust_coeff, b.thrust_coeff);
+  f(a.drag_coeff, b.drag_coeff), f(a.inertia_kgm2, b.inertia_kgm2), f(a.rotor_inertia_kgm2, b.rotor_inertia_kgm2);
+  f(a.rotor_speed_min_radps, b.rotor_speed_min_radps), f(a.rotor_speed_max_radps, b.rotor_speed_max_radps);
+}
+template <class A, class B, class F> void fields(PlantState<A>& a, PlantState<B>& b, F&& f) {
+  f(a.p_W, b.p_W), f(a.v_W, b.v_W), f(a.euler, b.euler), f(a.w_B, b.w_B);
+}
+template <class A, class B, class F> void fields(PositionParams<A>& a, PositionParams<B>& b, F&& f) {
+  f(a.k_P, b.k_P), f(a.k_V, b.k_V);
+  fields(a.position_filter, b.position_filter, f), fields(a.velocity_filter, b.velocity_filter, f);
+  f(a.k_t, b.k_t), f(a.max_tilt_rad, b.max_tilt_rad), f(a.min_vertical_accel_mps2, b.min_vertical_accel_mps2);
+  a.mapping = b.mapping;
+}
+template <class A, class B, class F> void fields(PositionDerived<A>& a, PositionDerived<B>& b, F&& f) {
+  f(a.tan_max_tilt, b.tan_max_tilt);
+}
+template <class A, class B, class F> void fields(PositionState<A>& a, PositionState<B>& b, F&& f) {
+  fields(a.position_filter, b.position_filter, f), fields(a.velocity_filter, b.velocity_filter, f);
+}
+template <class A, class B, class F> void fields(AngleParams<A>& a, AngleParams<B>& b, F&& f) {
+  f(a.k_Theta, b.k_Theta);
+  a.command_rate_feedforward = b.command_rate_feedforward;
+}
+template <class A, class B, class F> void fields(AngleState<A>& a, AngleState<B>& b, F&& f) {
+  f(a.euler_c_prev, b.euler_c_prev), f(a.primed, b.primed);
+}
+template <class A, class B, class F> void fields(RateParams<A>& a, RateParams<B>& b, F&& f) {
+  f(a.k_sigma, b.k_sigma), f(a.delta_upper, b.delta_upper), f(a.delta_lower, b.delta_lower);
+  f(a.max_command_accel_radps2, b.max_command_accel_radps2);
+  f(a.surface.a1, b.surface.a1), f(a.surface.a2, b.surface.a2), f(a.surface.k_e, b.surface.k_e);
+  f(a.smc.k_s, b.smc.k_s), f(a.sat.k_s, b.sat.k_s), f(a.sat.bound, b.sat.bound);
+  fields(a.bsmc.filter, b.bsmc.filter, f);
+  f(a.fbsmc.rate_gain, b.fbsmc.rate_gain), f(a.fbsmc.integral_gain, b.fbsmc.integral_gain);
+  f(a.fbsmc.surface_gain, b.fbsmc.surface_gain), fields(a.fbsmc.filter, b.fbsmc.filter, f);
+}
+template <class A, class B, class F> void fields(RateState<A>& a, RateState<B>& b, F&& f) {
+  f(a.e_prev, b.e_prev), f(a.w_c_prev, b.w_c_prev), f(a.e_integral, b.e_integral);
+  fields(a.sliding_filter, b.sliding_filter, f);
+}
+
+struct SetLane {
+  int i;
+  template <class L, class S> void operator()(L& lane, S& value) const noexcept { set_lane(lane, i, value); }
+};
+struct GetLane {
+  int i;
+  template <class L, class S> void operator()(L& lane, S& value) const noexcept { value = get_lane(lane, i); }
+};
+}  // namespace detail
+
+/// Lane i of a struct of lanes set to a drone's struct (or read into it).
+template <template <class> class S, class T, int N> void set_lane(S<Lane<T, N>>& lanes, int i, const S<T>& drone) noexcept {
+  detail::fields(lanes, const_cast<S<T>&>(drone), detail::SetLane{i});  // SetLane only reads the drone's
+}
+template <template <class> class S, class T, int N> S<T> get_lane(const S<Lane<T, N>>& lanes, int i) noexcept {
+  S<T> drone;
+  detail::fields(const_cast<S<Lane<T, N>>&>(lanes), drone, detail::GetLane{i});  // GetLane only writes the drone's
+  return drone;
+}
+
+/// Whether two drones' parameters choose the same code paths (so they can share a lane group).
+template <typename T> bool same_paths(const PositionParams<T>& a, const PositionParams<T>& b) noexcept {
+  return a.mapping == b.mapping;
+}
+template <typename T> bool same_paths(const AngleParams<T>& a, const AngleParams<T>& b) noexcept {
+  return a.command_rate_feedforward == b.command_rate_feedforward;
+}
+
+/// [P] Sec. 4.1's helix with per-lane parameters (Helix<Lane<T, N>> itself: reference.hpp), from drones'.
+template <typename T, int N> void set_lane(Helix<Lane<T, N>>& h, int i, const Helix<T>& d) noexcept {
+  h.radius_m.set(i, d.radius_m);
+  h.angular_rate_radps.set(i, d.angular_rate_radps);
+  h.z0_m.set(i, d.z0_m);
+  h.climb_rate_mps.set(i, d.climb_rate_mps);
+  h.psi_rad.set(i, d.psi_rad);
+}
+
+}  // namespace bioquad

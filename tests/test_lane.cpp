@@ -1,0 +1,229 @@
+// Lanes (lane.hpp, lane_pair.hpp): the lane-wise elementary functions against the C library's, the
+// selection helpers against their scalar meaning, LanePair against FixedPair (bit for bit for float and
+// double), and a lane of N drones against N scalar flights of bb-fbsmc on the helix (bounds below).
+#include <gtest/gtest.h>
+
+#include <bioquad/lane_pair.hpp>
+#include <bioquad/presets.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+
+namespace {
+
+using namespace bioquad;
+
+template <typename T> class LaneTest : public ::testing::Test {};
+using Scalars = ::testing::Types<float, double>;
+TYPED_TEST_SUITE(LaneTest, Scalars);
+
+template <typename T> constexpr int width = 32 / int(sizeof(T));  // one AVX2 register
+template <typename T> using L = Lane<T, width<T>>;
+
+/// |a - b| in units of the last place of b (the C library's value, in T).
+template <typename T> double ulps(T a, T b) {
+  if (a == b) return 0;
+  const double scale = std::ldexp(1.0, std::ilogb(b == T(0) ? std::numeric_limits<T>::min() : b) -
+                                           std::numeric_limits<T>::digits + 1);
+  return std::abs(double(a) - double(b)) / scale;
+}
+
+TYPED_TEST(LaneTest, ElementaryFunctionsAreTheCLibrarysWithinAFewUlpsLaneByLane) {
+  using T = TypeParam;
+  constexpr int N = width<T>;
+  // GIVEN seeded arguments over the laws' ranges, and the special values
+  std::mt19937_64 rng(24);
+  std::uniform_real_distribution<double> wide(-100, 100), unit(-1, 1);
+  double worst_sin = 0, worst_cos = 0, worst_atan2 = 0;
+  for (int k = 0; k < 20000; ++k) {
+    L<T> x, y, z;
+    for (int i = 0; i < N; ++i) {
+      x.set(i, T(wide(rng)));
+      y.set(i, T(unit(rng) * std::pow(10.0, 3 * unit(rng))));
+      z.set(i, T(unit(rng) * std::pow(10.0, 3 * unit(rng))));
+    }
+    // WHEN every function is taken lane-wise
+    const SinCos<L<T>> sc = sincos(x);
+    const L<T> a = atan2(y, z), r = sqrt(abs(y));
+    // THEN each lane is within the bound of the C library's value (elementary.hpp's own bounds, plus one ulp
+    // for the single reduction round), and sqrt exactly
+    for (int i = 0; i < N; ++i) {
+      worst_sin = std::max(worst_sin, ulps<T>(sc.sin[i], std::sin(x[i])) * (std::abs(std::sin(x[i])) > T(1e-3)));
+      worst_cos = std::max(worst_cos, ulps<T>(sc.cos[i], std::cos(x[i])) * (std::abs(std::cos(x[i])) > T(1e-3)));
+      worst_atan2 = std::max(worst_atan2, ulps<T>(a[i], std::atan2(y[i], z[i])));
+      ASSERT_EQ(r[i], std::sqrt(std::abs(y[i])));
+    }
+  }
+  std::printf("worst ulps: sin %.2f cos %.2f atan2 %.2f\n", worst_sin, worst_cos, worst_atan2);
+  EXPECT_LE(worst_sin, 3.0);
+  EXPECT_LE(worst_cos, 3.0);
+  EXPECT_LE(worst_atan2, 3.0);
+  // special values: the C library's own, lane by lane
+  const T inf = std::numeric_limits<T>::infinity(), nan = std::numeric_limits<T>::quiet_NaN();
+  const T ys[] = {T(0), T(-0.0), T(1), T(-1), inf, -inf, nan, T(0)};
+  const T xs[] = {T(0), T(-0.0), inf, -inf, T(1), T(-1), T(1), T(-0.0)};
+  for (int k = 0; k < 8; k += N > 8 ? 8 : N) {
+    L<T> y = T(0), x = T(1);
+    for (int i = 0; i < N && k + i < 8; ++i) y.set(i, ys[k + i]), x.set(i, xs[k + i]);
+    const L<T> a = atan2(y, x);
+    const SinCos<L<T>> sc = sincos(y);
+    for (int i = 0; i < N && k + i < 8; ++i) {
+      const T want = std::atan2(ys[k + i], xs[k + i]);
+      EXPECT_TRUE(std::memcmp(&want, &a.v[i], sizeof(T)) == 0 || (std::isnan(want) && std::isnan(a[i]))) << k + i;
+      EXPECT_EQ(std::isnan(sc.sin[i]), std::isnan(std::sin(ys[k + i]))) << k + i;
+      if (std::isfinite(ys[k + i])) {
+        EXPECT_EQ(std::signbit(sc.sin[i]), std::signbit(ys[k + i])) << k + i;
+      }
+    }
+  }
+}
+
+TYPED_TEST(LaneTest, SelectionIsTheScalarTernaryLaneByLane) {
+  using T = TypeParam;
+  constexpr int N = width<T>;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-2, 2);
+  for (int k = 0; k < 1000; ++k) {
+    L<T> a, b, c;
+    for (int i = 0; i < N; ++i) a.set(i, T(u(rng))), b.set(i, T(u(rng))), c.set(i, T(u(rng)));
+    const L<T> mn = min(a, b), mx = max(a, b), cl = clamp(c, mn, mx), s = select(a < b, c, a), w = wrap_pi(a * T(5));
+    Vec3<L<T>> v(a, b - b, c);
+    const Vec3<L<T>> sg = sgn(v);
+    L<T> d = a;
+    assign_if(c > T(0), d, b);
+    for (int i = 0; i < N; ++i) {
+      EXPECT_EQ(mn[i], std::min(a[i], b[i]));
+      EXPECT_EQ(mx[i], std::max(a[i], b[i]));
+      EXPECT_EQ(cl[i], std::clamp(c[i], mn[i], mx[i]));
+      EXPECT_EQ(s[i], a[i] < b[i] ? c[i] : a[i]);
+      EXPECT_EQ(w[i], wrap_pi(T(a[i] * T(5))));
+      EXPECT_EQ(d[i], c[i] > T(0) ? b[i] : a[i]);
+      const Vec3<T> want = sgn(Vec3<T>(a[i], T(0), c[i]));
+      for (int j = 0; j < 3; ++j) EXPECT_EQ(sg[j][i], want[j]);
+    }
+  }
+}
+
+template <typename T> using Pair = LanePair<T, PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode_firmware>;
+
+template <typename T> typename Pair<T>::Params pair_params(const ControllerParams<T>& c) {
+  return {c.model, {c.position, PositionDerived<T>::of(c.position)}, {c.angle, c.rate}};
+}
+
+TYPED_TEST(LaneTest, LanePairIsFixedPairBitForBitForAScalar) {
+  using T = TypeParam;
+  // GIVEN bb-fbsmc at 1 kHz on the helix, as FixedPair and as LanePair<T>, the plant by rk4_step
+  const Preset<T> preset = firmware_preset<T>();
+  FixedPair<T, PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode_firmware> fixed(preset.controller);
+  Pair<T> lane;
+  lane.set_params(pair_params(preset.controller));
+  const Helix<T> helix;
+  const RotorAllocation<T> plant_mixer = RotorAllocation<T>::make(preset.vehicle);
+  PlantState<T> x;
+  x.p_W = {T(0.5), T(7), T(-8)};
+  const T h = T(1) / T(1000);
+  for (int k = 0; k < 3000; ++k) {
+    const ReferenceSample<T> ref = helix.sample(T(k) * h);
+    ASSERT_EQ(fixed.update(ref, x, h), StepResult::ok);
+    ASSERT_TRUE(lane.update(ref, x, h));
+    // THEN the rotor speeds agree to the last bit at every step
+    ASSERT_EQ(std::memcmp(fixed.output().mixer.rotor_speed_radps.data(), lane.output().mixer.rotor_speed_radps.data(),
+                          4 * sizeof(T)),
+              0)
+        << k;
+    PlantInput<T> u;
+    u.rotor_speed_radps = fixed.output().mixer.rotor_speed_radps;
+    x = rk4_step(preset.vehicle, plant_mixer, x, u, h);
+  }
+}
+
+/// N flights of bb-fbsmc on the helix, each with its own vehicle, gains, start and disturbance: lane i
+/// against the same flight with Scalar = T. Returns the largest position difference over the flight [m].
+template <typename T> double lane_against_scalar(int steps, bool saturate, int* saturated_steps = nullptr) {
+  constexpr int N = width<T>;
+  std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Pair<L<T>> lanes;
+  typename Pair<L<T>>::Params lp;
+  VehicleParams<L<T>> plant_l;
+  PlantState<L<T>> x_l;
+  Vec3<L<T>> dv_l;
+  Helix<L<T>> helix_l;
+  Pair<T> scalar[N];
+  VehicleParams<T> plant[N];
+  PlantState<T> x[N];
+  Vec3<T> dv[N];
+  Helix<T> helix[N];
+  for (int i = 0; i < N; ++i) {
+    Preset<T> p = firmware_preset<T>();
+    p.vehicle.mass_kg *= T(1 + 0.2 * u(rng));
+    p.vehicle.inertia_kgm2 *= T(1 + 0.2 * u(rng));
+    p.controller.position.k_P *= T(1 + 0.2 * u(rng));
+    p.controller.rate.fbsmc.rate_gain *= T(1 + 0.2 * u(rng));
+    x[i].p_W = {T(u(rng)), T(8 + u(rng)), T(-8 + u(rng))};
+    x[i].euler = {T(0.1 * u(rng)), T(0.1 * u(rng)), T(0.3 * u(rng))};
+    dv[i] = {T(0.05 * u(rng)), T(0.05 * u(rng)), T(0)};
+    if (saturate && i % 2 == 0) {  // tumbling at the start: the rotor limits
+      x[i].euler = {T(1), T(-0.8), T(0.5)};
+      x[i].w_B = {T(20), T(-20), T(8)};
+    }
+    helix[i].radius_m = T(8 + u(rng));
+    plant[i] = p.vehicle;
+    const typename Pair<T>::Params sp = pair_params(p.controller);
+    scalar[i].set_params(sp);
+    set_lane(lp.model, i, sp.model);
+    set_lane(lp.outer.position, i, sp.outer.position);
+    set_lane(lp.outer.derived, i, sp.outer.derived);
+    set_lane(lp.attitude.angle, i, sp.attitude.angle);
+    set_lane(lp.attitude.rate, i, sp.attitude.rate);
+    set_lane(plant_l, i, plant[i]);
+    set_lane(x_l, i, x[i]);
+    set_lane(dv_l, i, dv[i]);
+    set_lane(helix_l, i, helix[i]);
+  }
+  lanes.set_params(lp);
+  const RotorAllocation<L<T>> mixer_l = RotorAllocation<L<T>>::make(plant_l);
+  const T h = T(1) / T(1000);
+  double worst = 0;
+  for (int k = 0; k < steps; ++k) {
+    const T t = T(k) * h;
+    const auto ok = lanes.update(helix_l.sample(L<T>(t)), x_l, L<T>(h));
+    EXPECT_TRUE(all(ok));
+    PlantInput<L<T>> in;
+    in.rotor_speed_radps = lanes.output().mixer.rotor_speed_radps;
+    in.dv_W = dv_l;
+    x_l = rk4_step(plant_l, mixer_l, x_l, in, L<T>(h));
+    if (saturated_steps != nullptr) *saturated_steps += any(lanes.output().mixer.saturation.any());
+    for (int i = 0; i < N; ++i) {
+      EXPECT_EQ(scalar[i].update(helix[i].sample(t), x[i], h), true);
+      PlantInput<T> si;
+      si.rotor_speed_radps = scalar[i].output().mixer.rotor_speed_radps;
+      si.dv_W = dv[i];
+      x[i] = rk4_step(plant[i], RotorAllocation<T>::make(plant[i]), x[i], si, h);
+      worst = std::max(worst, double((get_lane(x_l.p_W, i) - x[i].p_W).norm()));
+    }
+  }
+  return worst;
+}
+
+TYPED_TEST(LaneTest, ALaneOfNDronesFliesAsNScalarFlights) {
+  using T = TypeParam;
+  // GIVEN 10 s of N different converging flights, and the same with half of them tumbling at the start (the
+  // rotor limits, the mixer's lane-by-lane path)
+  // THEN every drone's position stays within the bound of its scalar flight: the lanes differ from the
+  // scalar code by rounding only (own sin/cos/atan2 against the C library's in double, the longest phi1
+  // series, Eigen's summation order in the lane mixer's wrench)
+  const double bound = std::is_same_v<T, double> ? 1e-12 : 1e-4;
+  int saturated_steps = 0;
+  const double converging = lane_against_scalar<T>(10000, false),
+               limited = lane_against_scalar<T>(3000, true, &saturated_steps);
+  EXPECT_GT(saturated_steps, 10);  // the mixer's lane-by-lane path was flown
+  std::printf("largest |p_lane - p_scalar|: converging %.3g m, limited %.3g m (bound %.3g m), %d steps saturated\n",
+              converging, limited, bound, saturated_steps);
+  EXPECT_LE(converging, bound);
+  EXPECT_LE(limited, bound);
+}
+
+}  // namespace
