@@ -115,3 +115,12 @@ target_link_libraries(bioquad_simcore
   PUBLIC bioquad::bioquad bioquad_scenario
   PRIVATE bioquad_warnings ${bioquad_sundials_libs} nlohmann_json::nlohmann_json ${bioquad_toml_lib}
           Threads::Threads)
+
+# The batched engine (bioquad/sim/batch.hpp, docs/batch.md): lanes of drones, with the lane options
+# (bioquad_lane_options: AVX2, no contraction) on its own sources only.
+add_library(bioquad_batch STATIC batch/batch.cpp)
+target_link_libraries(bioquad_batch PUBLIC bioquad_simcore PRIVATE bioquad_warnings Threads::Threads)
+bioquad_lane_options(bioquad_batch)
+# Its throughput, for scripts/bench_batch.sh (not installed, not in ctest).
+add_executable(bioquad_batch_bench batch/batch_bench.cpp)
+target_link_libraries(bioquad_batch_bench PRIVATE bioquad_batch bioquad_warnings)

@@ -17,6 +17,10 @@ bioquad_add_test(test_sim
 target_link_libraries(test_sim PRIVATE bioquad_simcore)
 target_compile_definitions(test_sim PRIVATE BIOQUAD_SIM_EXE="$<TARGET_FILE:bioquad_sim>")
 add_dependencies(test_sim bioquad_sim bioquad_campaign)
+# The batched engine against the single-drone simulator (bioquad/sim/batch.hpp).
+bioquad_add_test(test_batch test_batch.cpp)
+target_link_libraries(test_batch PRIVATE bioquad_batch)
+bioquad_lane_options(test_batch)
 
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 # The tests of scripts that need matplotlib/numpy run through tests/python/needs.py: with this Python if it

@@ -1,0 +1,583 @@
+// The batched engine (batch.hpp, docs/batch.md): lane groups of four drones, [P]'s pairs and the plant in
+// Lane<double, 4> (lane.hpp, lane_pair.hpp), classical RK4 at a fixed step, threads over the groups.
+#include <bioquad/sim/batch.hpp>
+
+#include "../safety_limits.hpp"
+#include "../sensor_noise.hpp"
+
+#include <bioquad/lane_pair.hpp>
+#include <bioquad/sim/text.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <thread>
+
+namespace bioquad::sim {
+
+namespace {
+
+constexpr int W = 4;  // drones per lane group: one AVX2 register of doubles
+using L = Lane<double, W>;
+using M = LaneMask<double, W>;
+
+std::string vector_text(const Vec3<double>& v) { return "(" + text::numbers(v, " ", 9) + ")"; }
+std::string state_text(const PlantState<double>& x) {
+  return "p_W = " + vector_text(x.p_W) + " v_W = " + vector_text(x.v_W) + " euler = " + vector_text(x.euler) +
+         " w_B = " + vector_text(x.w_B);
+}
+
+/// The merge tolerance of the single-drone simulator at t (simulator.cpp): a step this close to a sample
+/// takes effect at that sample.
+double merge_tolerance_s(double t, double rate) {
+  return std::max(1e-9 / rate, 16 * std::numeric_limits<double>::epsilon() * std::abs(t));
+}
+
+/// Constant, or steps at control samples only (held over whole control periods, as the single-drone
+/// simulator merges them into the sample).
+bool held_on_samples(const Disturbance& d, double rate) {
+  if (!d.sinusoids.empty() || !d.gusts.empty()) return false;
+  for (const DisturbanceStep& step : d.steps) {
+    const double k = std::round(step.t_s * rate);
+    if (!(std::abs(step.t_s - k / rate) <= merge_tolerance_s(k / rate, rate))) return false;
+  }
+  return true;
+}
+
+/// A drone's held disturbance at the samples, moved forward sample by sample.
+struct HeldSteps {
+  const Disturbance* d = nullptr;
+  std::size_t next = 0;
+  /// The value from sample t on (t increasing); true when it changed.
+  bool seek(double t, double rate, Vec3<double>& value) {
+    bool changed = false;
+    while (next < d->steps.size() && d->steps[next].t_s <= t + merge_tolerance_s(t, rate)) {
+      value = d->constant + d->steps[next].value;
+      ++next;
+      changed = true;
+    }
+    return changed;
+  }
+};
+
+/// Drones that can share a lane group: one pair, rate, length, step and code paths.
+bool same_group(const Scenario& a, const Scenario& b) {
+  return a.kind == b.kind && a.control_rate_hz == b.control_rate_hz && a.duration_s == b.duration_s &&
+         a.substeps == b.substeps && same_paths(a.controller.position, b.controller.position) &&
+         same_paths(a.controller.angle, b.controller.angle);
+}
+
+/// The plant's rotor limits, as the single-drone simulator applies them to a command.
+Vec4<L> within_limits(const Vec4<L>& w, const VehicleParams<L>& v) {
+  return w.cwiseMax(v.rotor_speed_min_radps).cwiseMin(v.rotor_speed_max_radps);
+}
+
+/// RK4 over one control period [t0, t1] in `steps` equal steps, the input held: the single-drone
+/// simulator's step (runge_kutta.cpp), h = (t1 - t0) / steps.
+PlantState<L> integrate(const VehicleParams<L>& v, const RotorAllocation<L>& mixer, const PlantState<L>& x,
+                        const PlantInput<L>& u, double t0, double t1, int steps) {
+  const double h = (t1 - t0) / double(steps);
+  PlantState<L> y = x;
+  for (int i = 0; i < steps; ++i) y = rk4_step(v, mixer, y, u, L(h));
+  return y;
+}
+
+/// Metrics, accumulated lane-wise as MetricsAccumulator does (the samples of a drone that stopped are
+/// left out by `live`).
+struct LaneMetrics {
+  double transient_s = 20;
+  long long samples[W] = {};
+  double t_first[W] = {}, t_last[W] = {};
+  long long samples_after[W] = {};
+  L ssq = 0, max_e = 0, ssq_after = 0, max_after = 0;
+  L torque_effort = 0, thrust_effort = 0, energy = 0;
+  L pending_torque_sq = 0, pending_thrust_sq = 0, pending_power = 0;
+
+  void add(M live, double t, double dt, const L& e, const CascadeOutput<L>& u, const Vec4<L>& w, const L& drag_coeff) {
+    for (int i = 0; i < W; ++i)
+      if (live[i]) {
+        if (samples[i] == 0) t_first[i] = t;
+        t_last[i] = t;
+        // costs of the interval just flown (not at a drone's first sample)
+        if (samples[i] > 0) {
+          torque_effort.set(i, torque_effort[i] + pending_torque_sq[i] * dt);
+          thrust_effort.set(i, thrust_effort[i] + pending_thrust_sq[i] * dt);
+          energy.set(i, energy[i] + pending_power[i] * dt);
+        }
+        ++samples[i];
+        if (t >= transient_s) ++samples_after[i];
+      }
+    ssq = select(live, ssq + e * e, ssq);
+    max_e = select(live, max(max_e, e), max_e);
+    const M after = live && M(t >= transient_s);
+    ssq_after = select(after, ssq_after + e * e, ssq_after);
+    max_after = select(after, max(max_after, e), max_after);
+    const L torque_sq = u.command.tau_B.squaredNorm(), thrust_sq = u.command.thrust_N * u.command.thrust_N;
+    const L power = drag_coeff * w.array().cube().sum();
+    pending_torque_sq = select(live, torque_sq, pending_torque_sq);
+    pending_thrust_sq = select(live, thrust_sq, pending_thrust_sq);
+    pending_power = select(live, power, pending_power);
+  }
+  Metrics result(int i) const {
+    Metrics m;
+    m.samples = samples[i];
+    m.duration_s = t_last[i] - t_first[i];
+    if (m.samples > 0) m.rms_position_error_m = std::sqrt(ssq[i] / double(m.samples));
+    m.max_position_error_m = max_e[i];
+    if (samples_after[i] > 0) {
+      m.rms_position_error_after_transient_m = std::sqrt(ssq_after[i] / double(samples_after[i]));
+      m.max_position_error_after_transient_m = max_after[i];
+    }
+    m.torque_effort_N2m2s = torque_effort[i];
+    m.thrust_effort_N2s = thrust_effort[i];
+    if (m.duration_s > 0) m.mean_rotor_power_W = energy[i] / m.duration_s;
+    return m;
+  }
+};
+
+/// A lane group's safety limits, for a lane-wise test that every drone is inside them by a margin (an
+/// absent limit: +-infinity). Drones outside the margin get the scalar checks, which decide.
+struct LaneLimits {
+  L z_min = -std::numeric_limits<double>::infinity(), z_max = std::numeric_limits<double>::infinity();
+  L tilt_sq = std::numeric_limits<double>::infinity(), e_max = std::numeric_limits<double>::infinity();
+  void set(int i, const SafetyLimits& l) {
+    if (l.altitude_min_m) z_min.set(i, *l.altitude_min_m);
+    if (l.altitude_max_m) z_max.set(i, *l.altitude_max_m);
+    // check_state_limits: inside when phi^2 + theta^2 <= (limit - 1e-6)^2 (and the limit above 1e-6)
+    if (l.tilt_max_rad) tilt_sq.set(i, *l.tilt_max_rad > 1e-6 ? (*l.tilt_max_rad - 1e-6) * (*l.tilt_max_rad - 1e-6) : -1.0);
+    if (l.tracking_error_max_m) e_max.set(i, *l.tracking_error_max_m * (1 - 1e-12));
+  }
+};
+M inside_limits(const LaneLimits& l, const PlantState<L>& x, const L& e) {
+  const L phi = x.euler.x(), theta = x.euler.y();
+  return x.p_W.z() >= l.z_min && x.p_W.z() <= l.z_max && phi * phi + theta * theta <= l.tilt_sq && e <= l.e_max;
+}
+
+/// One lane group's flights: drones[0..n) (n <= W; the last is repeated in the lanes beyond, not reported).
+template <PositionLaw Position, RateLaw Rate> void fly_group(const Scenario* const* drones, int n, BatchRun* const* out) {
+  using Pair = LanePair<L, Position, Rate>;
+  const Scenario& first = *drones[0];
+  typename Pair::Params prm;
+  VehicleParams<L> plant;
+  PlantState<L> x, x0;
+  Helix<L> helix;
+  Vec3<L> dv, dtau;
+  std::optional<SensorModel> noise[W];
+  std::optional<SaturationTimer> saturation[W];
+  HeldSteps force_steps[W], torque_steps[W];
+  bool any_noise = false, any_steps = false;
+  for (int i = 0; i < W; ++i) {
+    const Scenario& s = *drones[std::min(i, n - 1)];
+    const ControllerParams<double> c = controller_params(s);
+    set_lane(prm.model, i, c.model);
+    set_lane(prm.outer.position, i, c.position);
+    set_lane(prm.outer.derived, i, PositionDerived<double>::of(c.position));
+    set_lane(prm.attitude.angle, i, c.angle);
+    set_lane(prm.attitude.rate, i, c.rate);
+    set_lane(plant, i, s.vehicle);
+    set_lane(x, i, s.initial_state);
+    set_lane(helix, i, std::get<Helix<double>>(s.reference));
+    set_lane(dv, i, s.disturbance.force_W.constant);
+    set_lane(dtau, i, s.disturbance.torque_B.constant);
+    if (i < n && s.noise) {
+      noise[i].emplace(s.noise);
+      any_noise = true;
+    }
+    if (i < n && s.limits.saturation_max_s) saturation[i].emplace(s);
+    force_steps[i].d = &s.disturbance.force_W;
+    torque_steps[i].d = &s.disturbance.torque_B;
+    any_steps = any_steps || !s.disturbance.force_W.steps.empty() || !s.disturbance.torque_B.steps.empty();
+  }
+  x0 = x;
+  Pair pair;
+  pair.set_params(prm);
+  const RotorAllocation<L> mixer = RotorAllocation<L>::make(plant);
+  LaneMetrics metrics;
+  metrics.transient_s = MetricsConfig{}.transient_s;
+  M live;
+  for (int i = 0; i < n; ++i) live.set(i, true);
+  const auto stop = [&](int i, Fault cause, double t, const std::string& what, const PlantState<double>& state) {
+    RunResult& r = out[i]->result;
+    r.status = RunStatus::fault;
+    r.cause = cause;
+    r.fault_t_s = t;
+    r.fault_state = state;
+    r.fault = text::format("at t = %.9g s: ", t) + what + "; state " + state_text(state);
+    live.set(i, false);
+    // the lane flies on from the start, finite and on the common paths, and is no longer reported
+    set_lane(x, i, get_lane(x0, i));
+    set_lane(pair.state().outer, i, PositionState<double>{});
+    set_lane(pair.state().attitude.angle, i, AngleState<double>{});
+    set_lane(pair.state().attitude.rate, i, RateState<double>{});
+  };
+
+  const double rate = first.control_rate_hz, dt = 1.0 / rate;
+  const long long steps = control_steps(first);
+  const SafetyLimits* limits[W];
+  bool has_limits = false;
+  for (int i = 0; i < W; ++i) {
+    limits[i] = &drones[std::min(i, n - 1)]->limits;
+    const SafetyLimits& l = *limits[i];
+    has_limits = has_limits || l.altitude_min_m || l.altitude_max_m || l.tilt_max_rad || l.tracking_error_max_m;
+  }
+  LaneLimits limits_l;
+  for (int i = 0; i < W; ++i) limits_l.set(i, *limits[i]);
+  PlantState<L> measured;
+  for (long long k = 0; k <= steps && any(live); ++k) {
+    const double t = double(k) / rate;
+    if (any_steps)
+      for (int i = 0; i < W; ++i) {
+        Vec3<double> value;
+        if (force_steps[i].seek(t, rate, value)) set_lane(dv, i, value);
+        if (torque_steps[i].seek(t, rate, value)) set_lane(dtau, i, value);
+      }
+    const ReferenceSample<L> ref = helix.sample(L(t));
+    const PlantState<L>* given = &x;
+    if (any_noise) {
+      measured = x;
+      for (int i = 0; i < n; ++i)
+        if (noise[i] && live[i]) {
+          PlantState<double> m;
+          noise[i]->measure(get_lane(x, i), m);
+          set_lane(measured, i, m);
+        }
+      given = &measured;
+    }
+    const M ok = pair.update(ref, *given, L(dt));
+    if (!all(ok || !live))
+      for (int i = 0; i < n; ++i)
+        if (live[i] && !ok[i]) stop(i, Fault::controller_rejected, t, "the controller rejected its input", get_lane(x, i));
+    const CascadeOutput<L>& u = pair.output();
+    const Vec4<L> command = within_limits(u.mixer.rotor_speed_radps, plant);
+    for (int i = 0; i < n; ++i)
+      if (live[i]) out[i]->result.t_end_s = t;
+    const L e = (ref.p_W - x.p_W).norm();
+    metrics.add(live, t, dt, e, u, command, plant.drag_coeff);
+    // the safety limits, as the single-drone simulator checks them at every sample: lane-wise where a drone
+    // is certainly inside them (check_state_limits' own common case), the scalar checks where it may not be
+    if (has_limits && any(live && !inside_limits(limits_l, x, e)))
+      for (int i = 0; i < n; ++i) {
+        if (!live[i]) continue;
+        const PlantState<double> xi = get_lane(x, i);
+        std::optional<LimitBreach> b = check_state_limits(*limits[i], xi);
+        if (!b && limits[i]->tracking_error_max_m) {
+          ReferenceSample<double> ri;
+          ri.p_W = get_lane(ref.p_W, i);
+          b = check_tracking_limit(*limits[i], xi, ri);
+        }
+        if (b) stop(i, b->cause, t, b->what, xi);
+      }
+    for (int i = 0; i < n; ++i)
+      if (saturation[i] && live[i]) {
+        CascadeOutput<double> ui;
+        ui.mixer.rotor_speed_radps = get_lane(u.mixer.rotor_speed_radps, i);
+        ui.mixer.saturation = {u.mixer.saturation.yaw[i], u.mixer.saturation.thrust[i], u.mixer.saturation.roll_pitch[i]};
+        if (const std::optional<LimitBreach> b = saturation[i]->update(t, ui)) stop(i, b->cause, t, b->what, get_lane(x, i));
+      }
+    if (k == steps) break;
+    const double t1 = double(k + 1) / rate;
+    PlantInput<L> in;
+    in.rotor_speed_radps = command;
+    in.dv_W = dv;
+    in.M_d_B = dtau;
+    x = integrate(plant, mixer, x, in, t, t1, first.substeps);
+    // the integrator's checks: a finite state, away from the Euler-angle singularity
+    const L residue = finite_residue(x.p_W) + finite_residue(x.v_W) + finite_residue(x.euler) + finite_residue(x.w_B);
+    const M finite = residue == L(0);
+    const M near_singular = !(x.euler.y() * x.euler.y() <= L(1));
+    if (!all(finite || !live) || any(near_singular && live))
+      for (int i = 0; i < n; ++i) {
+        if (!live[i]) continue;
+        if (!finite[i])
+          stop(i, Fault::non_finite_state, t1, "the state is not finite", get_lane(x, i));
+        else if (attitude_singular(*limits[i], x.euler.y()[i]))
+          stop(i, Fault::euler_singularity, t1, "the pitch angle reached the Euler-angle singularity", get_lane(x, i));
+      }
+  }
+  for (int i = 0; i < n; ++i) {
+    out[i]->metrics = metrics.result(i);
+    if (out[i]->result.status == RunStatus::complete) out[i]->result.fault_state = PlantState<double>{};
+  }
+}
+
+using GroupFn = void (*)(const Scenario* const*, int, BatchRun* const*);
+
+template <PositionLaw P> GroupFn group_fn_for_rate(RateLaw r) {
+  switch (r) {
+    case RateLaw::sliding_mode_sign: return fly_group<P, RateLaw::sliding_mode_sign>;
+    case RateLaw::sliding_mode_saturation: return fly_group<P, RateLaw::sliding_mode_saturation>;
+    case RateLaw::bio_sliding_mode: return fly_group<P, RateLaw::bio_sliding_mode>;
+    case RateLaw::bio_sliding_mode_firmware: return fly_group<P, RateLaw::bio_sliding_mode_firmware>;
+  }
+  return nullptr;
+}
+GroupFn group_fn(ControllerKind k) {
+  return k.position == PositionLaw::conventional_backstepping
+             ? group_fn_for_rate<PositionLaw::conventional_backstepping>(k.rate)
+             : group_fn_for_rate<PositionLaw::bio_backstepping>(k.rate);
+}
+
+/// f(i) for i in [0, count) over `threads` workers, each taking the next index.
+template <class F> void parallel_for(std::size_t count, unsigned threads, F&& f) {
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  threads = unsigned(std::min<std::size_t>(threads, count));
+  if (threads <= 1) {
+    for (std::size_t i = 0; i < count; ++i) f(i);
+    return;
+  }
+  std::atomic<std::size_t> next{0};
+  std::vector<std::thread> pool;
+  for (unsigned w = 0; w < threads; ++w)
+    pool.emplace_back([&] {
+      for (std::size_t i; (i = next.fetch_add(1)) < count;) f(i);
+    });
+  for (std::thread& th : pool) th.join();
+}
+
+}  // namespace
+
+std::optional<std::string> batch_unsupported(const Scenario& s) {
+  const bool psp = s.kind.attitude == AttitudeLaw::euler_angle_loop &&
+                   (s.kind.position == PositionLaw::conventional_backstepping ||
+                    s.kind.position == PositionLaw::bio_backstepping);
+  if (!psp) return std::string("controller ") + controller_name(s.kind) + ": the batched engine flies [P]'s pairs (cb-*, bb-*)";
+  if (s.loop_rates.position_rate_hz || s.loop_rates.attitude_rate_hz) return std::string("loops at their own rates");
+  if (!std::holds_alternative<Helix<double>>(s.reference)) return std::string("reference: the batched engine flies the helix");
+  if (s.motor) return std::string("motor lag");
+  if (s.drag.enabled()) return std::string("drag (and so wind)");
+  if (s.estimator != EstimatorKind::truth) return std::string("an on-board estimator");
+  if (!held_on_samples(s.disturbance.force_W, s.control_rate_hz) ||
+      !held_on_samples(s.disturbance.torque_B, s.control_rate_hz))
+    return std::string("disturbances other than constant ones and steps at control samples");
+  if (s.method != Method::rk4) return std::string("integrator method ") + method_name(s.method) + ": the batched engine integrates by rk4";
+  return std::nullopt;
+}
+
+std::vector<BatchRun> run_batch(const std::vector<Scenario>& flights, const BatchOptions& options) {
+  for (std::size_t i = 0; i < flights.size(); ++i)
+    if (const std::optional<std::string> why = batch_unsupported(flights[i]))
+      throw std::invalid_argument("flight " + std::to_string(i) + " (" + flights[i].name + "): " + *why);
+  std::vector<BatchRun> runs(flights.size());
+  // lane groups of consecutive flights that can share lanes
+  struct Group {
+    std::size_t begin;
+    int n;
+  };
+  std::vector<Group> groups;
+  for (std::size_t i = 0; i < flights.size();) {
+    int n = 1;
+    while (n < W && i + std::size_t(n) < flights.size() && same_group(flights[i], flights[i + std::size_t(n)])) ++n;
+    groups.push_back({i, n});
+    i += std::size_t(n);
+  }
+  parallel_for(groups.size(), options.threads, [&](std::size_t g) {
+    const Scenario* drones[W];
+    BatchRun* out[W];
+    for (int i = 0; i < groups[g].n; ++i) {
+      drones[i] = &flights[groups[g].begin + std::size_t(i)];
+      out[i] = &runs[groups[g].begin + std::size_t(i)];
+    }
+    group_fn(drones[0]->kind)(drones, groups[g].n, out);
+  });
+  return runs;
+}
+
+// ---- the environment ----------------------------------------------------------------------------------------
+
+namespace {
+/// SplitMix64 (Steele, Lea and Flood 2014): one drone's stream of reset perturbations.
+struct SplitMix64 {
+  std::uint64_t s = 0;
+  std::uint64_t next() noexcept {
+    std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  double symmetric() noexcept { return double(next() >> 11) * 0x1p-52 - 1; }  // [-1, 1)
+};
+}  // namespace
+
+struct BatchEnv::Impl {
+  struct Group {
+    PlantState<L> x;
+    RateState<L> rate;
+    L t = 0;
+  };
+  Scenario scenario;
+  Options options;
+  int n;
+  std::vector<Group> groups;
+  VehicleParams<L> plant;
+  RotorAllocation<L> plant_mixer, mixer;  ///< the plant's rotors; the controller model's mixer
+  RateParams<L> rate_params;
+  VehicleParams<L> model;
+  Helix<L> helix;
+  Vec3<L> dv, dtau;
+  double dt, episode_s, thrust_max_N;
+  std::vector<SplitMix64> rng;
+  std::vector<float> obs;
+  std::vector<double> reward, time;
+  std::vector<std::uint8_t> term, trunc, pending_reset;
+
+  Impl(const Scenario& s, int count, const Options& o) : scenario(s), options(o), n(count) {
+    if (count < 1) throw std::invalid_argument("the environment needs at least one drone");
+    Scenario flown = s;  // the environment flies its own commands by RK4: the scenario's plant is what counts
+    flown.kind = {PositionLaw::bio_backstepping, o.rate_law, AttitudeLaw::euler_angle_loop};
+    flown.loop_rates = {};
+    flown.method = Method::rk4;
+    if (const std::optional<std::string> why = batch_unsupported(flown)) throw std::invalid_argument(*why);
+    if (!s.disturbance.force_W.steps.empty() || !s.disturbance.torque_B.steps.empty())
+      throw std::invalid_argument("disturbance steps: the environment applies constant disturbances only");
+    const ControllerParams<double> c = controller_params(s);
+    for (int i = 0; i < W; ++i) {
+      set_lane(plant, i, s.vehicle);
+      set_lane(model, i, c.model);
+      set_lane(rate_params, i, c.rate);
+      set_lane(helix, i, std::get<Helix<double>>(s.reference));
+      set_lane(dv, i, s.disturbance.force_W.constant);
+      set_lane(dtau, i, s.disturbance.torque_B.constant);
+    }
+    mixer = RotorAllocation<L>::make(model);
+    plant_mixer = RotorAllocation<L>::make(plant);
+    dt = 1.0 / s.control_rate_hz;
+    episode_s = o.duration_s > 0 ? o.duration_s : s.duration_s;
+    thrust_max_N = 4 * s.controller.model.thrust_coeff * s.controller.model.rotor_speed_max_radps *
+                   s.controller.model.rotor_speed_max_radps;
+    groups.resize(std::size_t((n + W - 1) / W));
+    rng.resize(std::size_t(groups.size()) * W);
+    obs.assign(std::size_t(n) * observation_size, 0.f);
+    reward.assign(std::size_t(n), 0);
+    time.assign(std::size_t(n), 0);
+    term.assign(std::size_t(n), 0);
+    trunc.assign(std::size_t(n), 0);
+    pending_reset.assign(std::size_t(n), 0);
+  }
+
+  void reset_drone(int d) {
+    Group& g = groups[std::size_t(d / W)];
+    const int i = d % W;
+    SplitMix64& r = rng[std::size_t(d)];
+    PlantState<double> x = scenario.initial_state;
+    for (int a = 0; a < 3; ++a) x.p_W[a] += options.start_spread_m * r.symmetric();
+    set_lane(g.x, i, x);
+    set_lane(g.rate, i, RateState<double>{});
+    g.t.set(i, 0);
+  }
+
+  /// The outputs of the group's drones in `which`: just reset (reward 0, flags clear) or stepped.
+  void write(int group, M which, M reset_now, const ReferenceSample<L>& ref, M failed) {
+    const Group& g = groups[std::size_t(group)];
+    const Vec3<L> e_p = g.x.p_W - ref.p_W, e_v = g.x.v_W - ref.v_W;
+    const L r = -e_p.norm() - L(0.1) * g.x.w_B.norm();
+    // the scenario's safety limits, lane-wise: altitude, tilt (the plane bound of check_state_limits' common
+    // case, then the tilt itself), tracking error; and a state that is not finite
+    const SafetyLimits& l = scenario.limits;
+    M out = failed;
+    if (l.altitude_min_m) out = out || g.x.p_W.z() < L(*l.altitude_min_m);
+    if (l.altitude_max_m) out = out || g.x.p_W.z() > L(*l.altitude_max_m);
+    if (l.tracking_error_max_m) out = out || e_p.norm() > L(*l.tracking_error_max_m);
+    if (l.tilt_max_rad) {
+      const L phi = g.x.euler.x(), theta = g.x.euler.y();
+      const M maybe = phi * phi + theta * theta > L(*l.tilt_max_rad * *l.tilt_max_rad);
+      for (int i = 0; i < W; ++i)
+        if (maybe[i] && tilt_rad(get_lane(g.x.euler, i)) > *l.tilt_max_rad) out.set(i, true);
+    }
+    for (int i = 0; i < W; ++i) {
+      const int d = group * W + i;
+      if (d >= n) break;
+      if (!which[i]) continue;
+      float* o = &obs[std::size_t(d) * observation_size];
+      for (int a = 0; a < 3; ++a) {
+        o[a] = float(e_p[a][i]);
+        o[3 + a] = float(e_v[a][i]);
+        o[6 + a] = float(g.x.euler[a][i]);
+        o[9 + a] = float(g.x.w_B[a][i]);
+      }
+      time[std::size_t(d)] = g.t[i];
+      if (reset_now[i]) {
+        reward[std::size_t(d)] = 0;
+        term[std::size_t(d)] = trunc[std::size_t(d)] = 0;
+      } else {
+        reward[std::size_t(d)] = r[i];
+        term[std::size_t(d)] = out[i] ? 1 : 0;
+        trunc[std::size_t(d)] = !out[i] && g.t[i] >= episode_s - 1e-9 * dt ? 1 : 0;
+      }
+      pending_reset[std::size_t(d)] = term[std::size_t(d)] || trunc[std::size_t(d)];
+    }
+  }
+
+  void reset(const std::uint8_t* mask, const std::uint64_t* seeds) {
+    for (int d = 0; d < n; ++d) {
+      if (mask != nullptr && mask[d] == 0) continue;
+      if (seeds != nullptr) rng[std::size_t(d)].s = seeds[d];
+      reset_drone(d);
+    }
+    for (int g = 0; g < int(groups.size()); ++g) {
+      M reset_now;
+      for (int i = 0; i < W && g * W + i < n; ++i) reset_now.set(i, mask == nullptr || mask[g * W + i] != 0);
+      if (!any(reset_now)) continue;
+      write(g, reset_now, reset_now, helix.sample(groups[std::size_t(g)].t), M(false));
+    }
+  }
+
+  void step_group(int group, const float* actions) {
+    Group& g = groups[std::size_t(group)];
+    M reset_now;
+    Vec4<L> a = Vec4<L>::Zero();
+    for (int i = 0; i < W; ++i) {
+      const int d = std::min(group * W + i, n - 1);
+      if (group * W + i < n && pending_reset[std::size_t(d)]) reset_now.set(i, true);
+      for (int j = 0; j < 4; ++j) a[j].set(i, actions[std::size_t(d) * action_size + std::size_t(j)]);
+    }
+    for (int j = 0; j < 4; ++j) a[j] = clamp(a[j], L(-1), L(1));
+    Vec4<L> w;
+    M failed(false);
+    if (options.action == BatchAction::rotor_speeds) {
+      for (int j = 0; j < 4; ++j)
+        w[j] = plant.rotor_speed_min_radps + (a[j] + L(1)) * L(0.5) * (plant.rotor_speed_max_radps - plant.rotor_speed_min_radps);
+    } else {
+      // collective thrust and body rates: the scenario's rate law tracks the rates (attitude_control.hpp)
+      const Vec3<L> w_c(a[1] * L(options.max_rate_radps), a[2] * L(options.max_rate_radps), a[3] * L(options.max_rate_radps));
+      RateState<L> next;
+      L residue;
+      const RateOutput<L> ro = detail::rate_update(options.rate_law, rate_params, model, g.rate, next, w_c, g.x.w_B, L(dt), residue);
+      g.rate = next;
+      const MixerOutput<L> mo = mix(mixer, Wrench<L>{(a[0] + L(1)) * L(0.5 * thrust_max_N), ro.tau_B});
+      w = mo.rotor_speed_radps;
+      failed = !(residue + finite_residue(w) == L(0));
+    }
+    PlantInput<L> in;
+    in.rotor_speed_radps = within_limits(w, plant);
+    in.dv_W = dv;
+    in.M_d_B = dtau;
+    g.x = integrate(plant, plant_mixer, g.x, in, 0.0, dt, scenario.substeps);
+    g.t = g.t + L(dt);
+    failed = failed || !(finite_residue(g.x.p_W) + finite_residue(g.x.v_W) + finite_residue(g.x.euler) +
+                             finite_residue(g.x.w_B) == L(0));
+    for (int i = 0; i < W; ++i)
+      if (reset_now[i]) reset_drone(group * W + i);
+    write(group, M(true), reset_now, helix.sample(g.t), failed && !reset_now);
+  }
+
+  void step(const float* actions) {
+    for (int g = 0; g < int(groups.size()); ++g) step_group(g, actions);
+  }
+};
+
+BatchEnv::BatchEnv(const Scenario& s, int n, const Options& options) : impl_(std::make_unique<Impl>(s, n, options)) {
+  impl_->reset(nullptr, nullptr);
+}
+BatchEnv::~BatchEnv() = default;
+int BatchEnv::size() const noexcept { return impl_->n; }
+void BatchEnv::reset(const std::uint8_t* mask, const std::uint64_t* seeds) { impl_->reset(mask, seeds); }
+void BatchEnv::step(const float* actions) { impl_->step(actions); }
+const float* BatchEnv::observations() const noexcept { return impl_->obs.data(); }
+const double* BatchEnv::rewards() const noexcept { return impl_->reward.data(); }
+const std::uint8_t* BatchEnv::terminated() const noexcept { return impl_->term.data(); }
+const std::uint8_t* BatchEnv::truncated() const noexcept { return impl_->trunc.data(); }
+const double* BatchEnv::times() const noexcept { return impl_->time.data(); }
+
+}  // namespace bioquad::sim

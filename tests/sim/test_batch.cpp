@@ -1,0 +1,230 @@
+// The batched engine (bioquad/sim/batch.hpp): each drone's metrics against the single-drone simulator's on
+// converging flights (the bound below), faults masked per drone, results independent of the lane
+// neighbours and of the threads, and what it refuses.
+#include <gtest/gtest.h>
+
+#include <bioquad/sim/batch.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+
+namespace {
+
+using namespace bioquad;
+using namespace bioquad::sim;
+
+/// [P]'s undisturbed helix, bb-fbsmc at 1 kHz, rk4, 10 s: the plain campaign's flight.
+Scenario plain(double seconds = 10) {
+  Scenario s = *builtin_scenario("undisturbed");
+  s.kind = {PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode_firmware, AttitudeLaw::euler_angle_loop};
+  s.control_rate_hz = 1000;
+  s.method = Method::rk4;
+  s.substeps = 1;
+  s.duration_s = seconds;
+  return s;
+}
+
+/// Flights that differ in vehicle, gains, start and constant disturbance (seeded).
+std::vector<Scenario> sweep(int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<Scenario> flights;
+  for (int i = 0; i < n; ++i) {
+    Scenario s = plain();
+    s.name = "flight " + std::to_string(i);
+    s.vehicle.mass_kg *= 1 + 0.2 * u(rng);
+    s.vehicle.inertia_kgm2 *= 1 + 0.2 * u(rng);
+    s.controller.position.k_V *= 1 + 0.2 * u(rng);
+    s.initial_state.p_W += Vec3<double>(u(rng), u(rng), u(rng));
+    s.initial_state.euler = Vec3<double>(0.1 * u(rng), 0.1 * u(rng), 0.2 * u(rng));
+    s.disturbance.force_W.constant = Vec3<double>(0.1 * u(rng), 0.1 * u(rng), 0.05 * u(rng));
+    flights.push_back(s);
+  }
+  return flights;
+}
+
+struct Single {
+  RunResult result;
+  Metrics metrics;
+};
+Single single(const Scenario& s) {
+  Simulator sim(s);
+  MetricsAccumulator acc(metrics_config(s));
+  Single r{sim.run(acc), {}};
+  r.metrics = acc.result();
+  return r;
+}
+
+double relative(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
+
+TEST(Batch, EveryDronesMetricsAreTheSingleDroneSimulatorsOnConvergingFlights) {
+  // GIVEN 7 different converging flights (two lane groups, the second one short of a drone)
+  const std::vector<Scenario> flights = sweep(7, 24);
+  // WHEN the batched engine flies them, and the single-drone simulator each one
+  const std::vector<BatchRun> runs = run_batch(flights);
+  ASSERT_EQ(runs.size(), flights.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < flights.size(); ++i) {
+    const Single want = single(flights[i]);
+    const BatchRun& got = runs[i];
+    // THEN the status, the samples and every metric the engine accumulates agree to 1e-9 relative (the
+    // lanes round differently: bioquad's own sin/cos/atan2 against the C library's, the longest phi1
+    // series, Eigen's summation order in the mixer)
+    ASSERT_EQ(got.result.status, RunStatus::complete) << got.result.fault;
+    ASSERT_EQ(want.result.status, RunStatus::complete);
+    EXPECT_EQ(got.metrics.samples, want.metrics.samples);
+    EXPECT_EQ(got.result.t_end_s, want.result.t_end_s);
+    EXPECT_EQ(got.metrics.duration_s, want.metrics.duration_s);
+    const double pairs[][2] = {
+        {got.metrics.rms_position_error_m, want.metrics.rms_position_error_m},
+        {got.metrics.max_position_error_m, want.metrics.max_position_error_m},
+        {got.metrics.torque_effort_N2m2s, want.metrics.torque_effort_N2m2s},
+        {got.metrics.thrust_effort_N2s, want.metrics.thrust_effort_N2s},
+        {got.metrics.mean_rotor_power_W, want.metrics.mean_rotor_power_W},
+    };
+    for (const auto& p : pairs) {
+      EXPECT_LE(relative(p[0], p[1]), 1e-9) << "flight " << i << ": " << p[0] << " against " << p[1];
+      worst = std::max(worst, relative(p[0], p[1]));
+    }
+  }
+  std::printf("largest relative difference of a metric: %.3g\n", worst);
+}
+
+TEST(Batch, DisturbanceStepsOnTheControlGridAreTheSingleDroneSimulators) {
+  // GIVEN [P]'s disturbed helix (its staircase steps every 20 s), 25 s, two vehicles
+  std::vector<Scenario> flights;
+  for (double mass : {0.17, 0.19}) {
+    Scenario s = plain(25);
+    s.disturbance = builtin_scenario("disturbed")->disturbance;
+    s.vehicle.mass_kg = mass;
+    flights.push_back(s);
+  }
+  const std::vector<BatchRun> runs = run_batch(flights);
+  for (std::size_t i = 0; i < flights.size(); ++i) {
+    const Single want = single(flights[i]);
+    // THEN the metrics after the step at 20 s agree as well
+    ASSERT_TRUE(want.metrics.rms_position_error_after_transient_m && runs[i].metrics.rms_position_error_after_transient_m);
+    EXPECT_LE(relative(*runs[i].metrics.rms_position_error_after_transient_m, *want.metrics.rms_position_error_after_transient_m), 1e-9);
+    EXPECT_LE(relative(runs[i].metrics.rms_position_error_m, want.metrics.rms_position_error_m), 1e-9);
+  }
+  // and a step between two samples is refused (the engine holds inputs over whole periods)
+  flights[0].disturbance.force_W.steps[0].t_s = 20.0004;
+  EXPECT_TRUE(batch_unsupported(flights[0]).has_value());
+}
+
+TEST(Batch, EachDroneHasItsOwnNoiseStreamTheSingleDroneSimulatorsOne) {
+  // GIVEN flights with sensor noise, each with its own seed, and one without
+  std::vector<Scenario> flights = sweep(5, 3);
+  for (std::size_t i = 0; i < 4; ++i) {
+    SensorNoise n;
+    n.seed = 100 + i;
+    n.position_m = Vec3<double>::Constant(0.01);
+    n.rate_radps = Vec3<double>::Constant(0.005);
+    flights[i].noise = n;
+  }
+  const std::vector<BatchRun> runs = run_batch(flights);
+  // THEN each drone's metrics are the single-drone simulator's with the same seed (the same numbers drawn
+  // in the same order), to the rounding of the lanes
+  for (std::size_t i = 0; i < flights.size(); ++i) {
+    const Single want = single(flights[i]);
+    EXPECT_LE(relative(runs[i].metrics.rms_position_error_m, want.metrics.rms_position_error_m), 1e-9) << i;
+    EXPECT_LE(relative(runs[i].metrics.torque_effort_N2m2s, want.metrics.torque_effort_N2m2s), 1e-9) << i;
+  }
+  // and another seed gives another flight
+  flights[0].noise->seed = 999;
+  EXPECT_GT(relative(run_batch({flights[0]})[0].metrics.torque_effort_N2m2s, runs[0].metrics.torque_effort_N2m2s), 1e-6);
+}
+
+TEST(Batch, AFaultedDroneIsStoppedAndReportedAndTheOthersFlyAsWithoutIt) {
+  // GIVEN flights of which one starts with a non-finite state and one leaves a tight tracking limit
+  std::vector<Scenario> flights = sweep(6, 7);
+  const std::vector<BatchRun> clean = run_batch(flights);
+  flights[1].initial_state.v_W.x() = std::numeric_limits<double>::quiet_NaN();
+  flights[4].limits.tracking_error_max_m = 0.2;
+  flights[4].initial_state.p_W.x() += 3;
+  // WHEN they fly together
+  const std::vector<BatchRun> runs = run_batch(flights);
+  // THEN those two are faults, as the single-drone simulator reports them (cause and time)
+  for (int i : {1, 4}) {
+    const Single want = single(flights[std::size_t(i)]);
+    ASSERT_EQ(runs[std::size_t(i)].result.status, RunStatus::fault);
+    EXPECT_EQ(runs[std::size_t(i)].result.cause, want.result.cause);
+    EXPECT_EQ(runs[std::size_t(i)].result.fault_t_s, want.result.fault_t_s);
+    EXPECT_EQ(runs[std::size_t(i)].metrics.samples, want.metrics.samples);
+  }
+  EXPECT_EQ(runs[1].result.cause, Fault::controller_rejected);
+  EXPECT_EQ(runs[4].result.cause, Fault::tracking_error);
+  // and every other drone flies bit for bit as it did beside well-behaved neighbours
+  for (int i : {0, 2, 3, 5}) {
+    EXPECT_EQ(runs[std::size_t(i)].result.status, RunStatus::complete);
+    EXPECT_EQ(std::memcmp(&runs[std::size_t(i)].metrics.rms_position_error_m,
+                          &clean[std::size_t(i)].metrics.rms_position_error_m, sizeof(double)),
+              0);
+    EXPECT_EQ(runs[std::size_t(i)].metrics.torque_effort_N2m2s, clean[std::size_t(i)].metrics.torque_effort_N2m2s);
+  }
+}
+
+TEST(Batch, ADronesResultDependsNeitherOnItsLaneNeighboursNorOnTheThreads) {
+  // GIVEN 9 flights, flown in order on one thread, on two threads, and flight 5 alone
+  const std::vector<Scenario> flights = sweep(9, 99);
+  const std::vector<BatchRun> one = run_batch(flights, {1});
+  const std::vector<BatchRun> two = run_batch(flights, {2});
+  const std::vector<BatchRun> alone = run_batch({flights[5]});
+  // THEN every metric is the same, bit for bit
+  for (std::size_t i = 0; i < flights.size(); ++i) {
+    EXPECT_EQ(one[i].metrics.rms_position_error_m, two[i].metrics.rms_position_error_m);
+    EXPECT_EQ(one[i].metrics.mean_rotor_power_W, two[i].metrics.mean_rotor_power_W);
+  }
+  EXPECT_EQ(one[5].metrics.rms_position_error_m, alone[0].metrics.rms_position_error_m);
+  EXPECT_EQ(one[5].metrics.thrust_effort_N2s, alone[0].metrics.thrust_effort_N2s);
+}
+
+TEST(Batch, WhatItCannotFlyIsRefusedWithTheFlightAndTheReason) {
+  std::vector<Scenario> flights = sweep(3, 1);
+  flights[2].method = Method::adams;
+  try {
+    run_batch(flights);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("flight 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("rk4"), std::string::npos) << e.what();
+  }
+  Scenario lee = plain();
+  lee.kind = {PositionLaw::geometric, RateLaw::bio_sliding_mode, AttitudeLaw::geometric};
+  EXPECT_TRUE(batch_unsupported(lee).has_value());
+  EXPECT_FALSE(batch_unsupported(plain()).has_value());
+}
+
+TEST(BatchEnv, StepsEveryDroneAndAutoresetsAtTheNextStep) {
+  // GIVEN 6 drones hovering at full rotor command (they climb out of the altitude limit)
+  Scenario s = plain(1);
+  s.limits.altitude_max_m = s.initial_state.p_W.z() + 0.5;
+  BatchEnv::Options o;
+  o.start_spread_m = 0;
+  BatchEnv env(s, 6, o);
+  std::vector<float> idle(6 * 4, -1.0f);
+  idle[0] = idle[1] = idle[2] = idle[3] = 1.0f;  // drone 0 climbs, the others fall
+  int steps = 0;
+  while (!env.terminated()[0] && steps < 2000) {
+    env.step(idle.data());
+    ++steps;
+  }
+  // THEN drone 0 terminated on its altitude limit, and at the next step it is reset (reward 0, flags clear)
+  ASSERT_TRUE(env.terminated()[0]);
+  EXPECT_LT(steps, 1000);
+  EXPECT_FALSE(env.terminated()[1]);
+  env.step(idle.data());
+  EXPECT_FALSE(env.terminated()[0]);
+  EXPECT_FALSE(env.truncated()[0]);
+  EXPECT_EQ(env.rewards()[0], 0.0);
+  EXPECT_EQ(env.times()[0], 0.0);
+  // back at the start: p_W - p_d = (0, -8, 0) against the helix at t = 0
+  EXPECT_NEAR(env.observations()[0], 0.0f, 1e-6f);
+  EXPECT_NEAR(env.observations()[1], -8.0f, 1e-6f);
+  EXPECT_NEAR(env.observations()[2], 0.0f, 1e-6f);
+  EXPECT_GT(env.times()[1], 0.0);  // the others went on
+}
+
+}  // namespace
