@@ -32,6 +32,8 @@ import numpy as np
 try:
     import gymnasium as gymnasium_module
     from gymnasium import spaces
+    from gymnasium.vector import AutoresetMode, VectorEnv
+    from gymnasium.vector.utils import batch_space
 except ImportError as error:  # pragma: no cover - exercised only without gymnasium
     raise ImportError("bioquad.gym needs gymnasium: pip install gymnasium") from error
 
@@ -158,4 +160,79 @@ class QuadrotorEnv(gymnasium_module.Env):
         return observation, reward, terminated, truncated, self._info()
 
 
-gymnasium_module.register(id="bioquad/Quadrotor-v0", entry_point="bioquad.gym:QuadrotorEnv")
+class QuadrotorVectorEnv(VectorEnv):
+    """``num_envs`` drones of one scenario stepped by one C++ call (the batched engine, docs/batch.md).
+
+    The spaces are :class:`QuadrotorEnv`'s, batched: observations ``(num_envs, 12)`` float32 (``p_W - p_d``,
+    ``v_W - v_d``, ``euler``, ``w_B``: the true state; the scenario's sensor noise is not applied), actions
+    ``(num_envs, 4)`` in ``[-1, 1]``:
+
+    * ``action="rotor_speeds"``: the four rotor speeds, as :class:`QuadrotorEnv`'s;
+    * ``action="thrust_rates"``: collective thrust ``(a_0 + 1) / 2`` of the model's maximum, then the body
+      rates ``a_1..3 * max_rate_radps`` [rad/s], tracked by the scenario's firmware-rate sliding mode (fbsmc).
+
+    Reward ``-|p_W - p_d| - 0.1 |w_B|`` per step; terminated when a drone leaves the scenario's safety
+    limits (altitude, tilt, tracking error) or its state is not finite; truncated at ``duration``. Autoreset
+    is Gymnasium 1.x's next-step mode: the step after a drone's episode ended resets it (its action is
+    ignored, its reward is 0). ``reset(seed=s)`` seeds drone i with ``s + i`` (a list: one seed each); the
+    seed draws the start, uniform within ``initial_offset_m`` of the scenario's per axis. The plant is
+    integrated by RK4 at the scenario's substeps, one control period ``1 / rate`` per step.
+
+    The arrays returned by ``reset`` and ``step`` are read-only views of the engine's buffers, rewritten by
+    the next call (no copy per step); copy them to keep them, or pass ``copy=True`` (fresh arrays at every
+    call, as ``gymnasium.vector.SyncVectorEnv``'s default). ``threads`` is accepted for the engine's
+    worker threads; the environment steps its drones on the calling thread today.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1024, scenario="undisturbed", action: str = "rotor_speeds",
+                 duration: Optional[float] = 5.0, rate: Optional[float] = 500.0, initial_offset_m: float = 0.5,
+                 max_rate_radps: float = 10.0, threads: int = 1, copy: bool = False):
+        super().__init__()
+        self.copy = bool(copy)
+        if int(num_envs) < 1:
+            raise ValueError(f"num_envs: must be >= 1 (got {num_envs})")
+        self.num_envs = int(num_envs)
+        self._scenario = bioquad._as_scenario(scenario)
+        self._core = bioquad._core._BatchEnv(self._scenario, self.num_envs, action, duration, rate,
+                                             float(initial_offset_m), float(max_rate_radps), int(threads))
+        self.action_kind = action
+        self.single_action_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
+        self.single_observation_space = spaces.Box(-np.inf, np.inf, shape=(12,), dtype=np.float32)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._obs, self._reward, self._terminated, self._truncated, self._t = self._core._views()
+
+    def reset(self, *, seed=None, options: Optional[Dict[str, Any]] = None):
+        """Resets every drone, or those of ``options["reset_mask"]`` (a bool array)."""
+        super().reset(seed=seed if isinstance(seed, (int, np.integer)) else None)
+        n = self.num_envs
+        if seed is None:
+            seeds = self.np_random.integers(0, 2**63 - 1, size=n, dtype=np.uint64)
+        elif isinstance(seed, (int, np.integer)):
+            seeds = (np.uint64(int(seed)) + np.arange(n, dtype=np.uint64)).astype(np.uint64)
+        else:
+            seeds = np.asarray([0 if s is None else int(s) for s in seed], dtype=np.uint64)
+            if seeds.shape != (n,):
+                raise ValueError(f"seed: expected {n} seeds, got {len(seeds)}")
+        mask = None
+        if options is not None and "reset_mask" in options:
+            mask = np.ascontiguousarray(options["reset_mask"], dtype=np.uint8)
+        self._core.reset(mask, np.ascontiguousarray(seeds, dtype=np.uint64))
+        return (self._obs.copy() if self.copy else self._obs), {}
+
+    def step(self, actions):
+        self._core.step(np.ascontiguousarray(actions, dtype=np.float32))
+        if self.copy:
+            return self._obs.copy(), self._reward.copy(), self._terminated.copy(), self._truncated.copy(), {}
+        return self._obs, self._reward, self._terminated, self._truncated, {}
+
+    @property
+    def times(self) -> np.ndarray:
+        """Each drone's time in its episode [s] (a view)."""
+        return self._t
+
+
+gymnasium_module.register(id="bioquad/Quadrotor-v0", entry_point="bioquad.gym:QuadrotorEnv",
+                          vector_entry_point="bioquad.gym:QuadrotorVectorEnv")

@@ -2,6 +2,7 @@
 // every computation is the C++ that bioquad_sim runs (bioquad_simcore and the header-only library); this
 // file only converts arguments and results.
 #include <bioquad/bioquad.hpp>
+#include <bioquad/sim/batch.hpp>
 #include <bioquad/sim/campaign.hpp>
 #include <bioquad/sim/csv.hpp>
 #include <bioquad/sim/metrics.hpp>
@@ -735,4 +736,64 @@ NB_MODULE(_core, m) {
         "A campaign's name, flights, controllers, fingerprint and row columns; ScenarioError if it is not valid");
   m.def("_campaign_shard", &campaign_shard, "text"_a, "origin"_a, "dir"_a, "k"_a, "m"_a, "threads"_a = 1,
         "Shard k of m of a campaign: the text of its rows file, as bioquad_campaign --shard k/m writes it");
+
+  // --- the batched engine (bioquad/sim/batch.hpp): bioquad.gym.QuadrotorVectorEnv's core -----------------
+  nb::class_<sim::BatchEnv>(m, "_BatchEnv", "N drones of one scenario stepped by one call (sim::BatchEnv)")
+      .def(
+          "__init__",
+          [](sim::BatchEnv* p, const LoadedScenario& s, int n, const std::string& action, std::optional<double> duration,
+             std::optional<double> rate, double start_spread_m, double max_rate_radps, unsigned threads) {
+            const Scenario flown =
+                configure(s, {std::nullopt, duration, rate, rate, std::nullopt, std::nullopt, std::nullopt, std::string("rk4"), std::nullopt});
+            sim::BatchEnv::Options o;
+            if (action == "rotor_speeds") {
+              o.action = sim::BatchAction::rotor_speeds;
+            } else if (action == "thrust_rates") {
+              o.action = sim::BatchAction::thrust_rates;
+            } else {
+              throw std::invalid_argument("action: '" + action + "' is not one of rotor_speeds, thrust_rates");
+            }
+            o.start_spread_m = start_spread_m;
+            o.max_rate_radps = max_rate_radps;
+            o.threads = threads;
+            new (p) sim::BatchEnv(flown, n, o);
+          },
+          "scenario"_a, "n"_a, "action"_a, "duration"_a = nb::none(), "rate"_a = nb::none(), "start_spread_m"_a = 0.5,
+          "max_rate_radps"_a = 10.0, "threads"_a = 1)
+      .def_prop_ro("size", &sim::BatchEnv::size)
+      .def(
+          "reset",
+          [](sim::BatchEnv& e, std::optional<nb::ndarray<const std::uint8_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>> mask,
+             std::optional<nb::ndarray<const std::uint64_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>> seeds) {
+            const std::size_t n = std::size_t(e.size());
+            if ((mask && mask->shape(0) != n) || (seeds && seeds->shape(0) != n))
+              throw std::invalid_argument("reset: mask and seeds need one entry per drone (" + std::to_string(n) + ")");
+            e.reset(mask ? mask->data() : nullptr, seeds ? seeds->data() : nullptr);
+          },
+          "mask"_a = nb::none(), "seeds"_a = nb::none())
+      .def(
+          "step",
+          [](sim::BatchEnv& e, nb::ndarray<const float, nb::ndim<2>, nb::c_contig, nb::device::cpu> actions) {
+            if (actions.shape(0) != std::size_t(e.size()) || actions.shape(1) != std::size_t(sim::BatchEnv::action_size))
+              throw std::invalid_argument("step: actions must be (" + std::to_string(e.size()) + ", 4) float32");
+            nb::gil_scoped_release unlocked;
+            e.step(actions.data());
+          },
+          "actions"_a)
+      .def(
+          "_views",
+          [](nb::handle self) {
+            const sim::BatchEnv& e = nb::cast<const sim::BatchEnv&>(self);
+            const std::size_t n = std::size_t(e.size());
+            using Obs = nb::ndarray<nb::numpy, const float, nb::ndim<2>>;
+            using Doubles = nb::ndarray<nb::numpy, const double, nb::ndim<1>>;
+            using Flags = nb::ndarray<nb::numpy, const bool, nb::ndim<1>>;
+            return nb::make_tuple(Obs(e.observations(), {n, std::size_t(sim::BatchEnv::observation_size)}, self),
+                                  Doubles(e.rewards(), {n}, self),
+                                  Flags(reinterpret_cast<const bool*>(e.terminated()), {n}, self),
+                                  Flags(reinterpret_cast<const bool*>(e.truncated()), {n}, self),
+                                  Doubles(e.times(), {n}, self));
+          },
+          "The outputs as read-only numpy views of the engine's buffers (observations, rewards, terminated, "
+          "truncated, times), valid for the engine's life and rewritten by each reset/step");
 }
