@@ -1,0 +1,250 @@
+#!/usr/bin/env python3
+"""The batched engine's benchmark, side by side in one run (scripts/bench_batch.sh, docs/benchmarks.md).
+
+Measured, each as the median of --reps repetitions on this machine:
+- the scalar campaign: bioquad_campaign on bench/campaign_bench.py's plain campaign ([P]'s disturbed helix,
+  bb-fbsmc at 1 kHz, rk4, mass varied +-20 %), --threads 2, drone-steps per second;
+- the batched engine on the same flights (bioquad_batch_bench), 1 and 2 threads;
+- bioquad.gym.QuadrotorVectorEnv at 1024 drones, step() from Python with fixed actions, env-steps per second;
+- crazyflow 0.4 in its own virtual environment (--crazyflow-python): its Gymnasium vector env at 1024 envs
+  (gymnasium.make_vec("DroneReachPos-v0"), step() from Python), and its batched Sim at 1024 worlds (rk4 at
+  1 kHz, attitude commands), both on the CPU;
+- with valgrind: instructions per drone-step of the batched engine by part (callgrind, the marginal cost:
+  the difference of two runs of different lengths, so start-up cancels).
+The figures go into docs/benchmarks.md between the batch-bench markers, with the issue's targets.
+"""
+
+import argparse
+import json
+import os
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import campaign_bench  # noqa: E402  (the plain campaign's spec and its throughput measurement)
+
+BEGIN, END = "<!-- batch-bench:begin -->", "<!-- batch-bench:end -->"
+
+VECTOR_ENV = r"""
+import sys, time, statistics
+import numpy as np
+sys.path.insert(0, sys.argv[1])
+import bioquad.gym
+n, steps, reps = int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
+env = bioquad.gym.QuadrotorVectorEnv(n, duration=1e6, rate=1000.0)
+env.reset(seed=0)
+a = np.random.default_rng(0).uniform(-0.1, 0.1, size=(n, 4)).astype(np.float32)
+rates = []
+for _ in range(reps):
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        env.step(a)
+    rates.append(n * steps / (time.perf_counter() - t0))
+print(statistics.median(rates))
+"""
+
+CRAZYFLOW = r"""
+import sys, time, statistics, warnings
+warnings.filterwarnings("ignore")
+import numpy as np, jax, jax.numpy as jnp, gymnasium
+import crazyflow  # registers its environments
+from crazyflow.sim import Sim
+n, steps, reps = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
+out = {}
+env = gymnasium.make_vec("DroneReachPos-v0", num_envs=n, freq=500, device="cpu")
+env.reset(seed=0)
+a = jnp.asarray(np.tile(env.unwrapped.single_action_space.sample(), (n, 1)))
+jax.block_until_ready(env.step(a)[0])  # compile
+rates = []
+for _ in range(reps):
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        obs = env.step(a)[0]
+    jax.block_until_ready(obs)
+    rates.append(n * steps / (time.perf_counter() - t0))
+out["vector_env"] = statistics.median(rates)
+sim = Sim(n_worlds=n, n_drones=1, control="attitude", integrator="rk4", freq=1000, attitude_freq=500, device="cpu")
+cmd = jnp.zeros((n, 1, 4)).at[..., 3].set(0.3)
+sim.attitude_control(cmd)
+sim.step(10)
+jax.block_until_ready(sim.data.states.pos)
+rates = []
+for _ in range(reps):
+    t0 = time.perf_counter()
+    sim.step(steps)
+    jax.block_until_ready(sim.data.states.pos)
+    rates.append(n * steps / (time.perf_counter() - t0))
+out["sim"] = statistics.median(rates)
+import json; print(json.dumps(out))
+"""
+
+# Callgrind parts of a batched run: inclusive instructions of these functions (demangled names).
+PARTS = [
+    ("plant", "bioquad::rk4_step<bioquad::Lane<double, 4> >"),
+    ("controller", "bioquad::LanePair<bioquad::Lane<double, 4>, (bioquad::PositionLaw)1, (bioquad::RateLaw)3>::update("),
+    ("mixer", "bioquad::mix<double, 4>("),
+    ("reference", "bioquad::Helix<bioquad::Lane<double, 4> >::sample("),
+    ("flight", "fly_group<(bioquad::PositionLaw)1, (bioquad::RateLaw)3>"),
+]
+
+
+def batch(exe, flights, duration, reps, threads):
+    out = subprocess.run([str(exe), "--flights", str(flights), "--duration", str(duration), "--reps", str(reps),
+                          "--threads", str(threads)], capture_output=True, text=True, check=True).stdout
+    return json.loads(out.splitlines()[-1])
+
+
+def callgrind(exe, tmp):
+    """Marginal instructions per drone-step by part: two runs (8 flights of 1 s and of 2 s), their difference."""
+    if shutil.which("valgrind") is None or shutil.which("callgrind_annotate") is None:
+        return None
+    runs = []
+    for seconds in (1, 2):
+        data = tmp / f"cg{seconds}.out"
+        subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={data}", str(exe), "--flights", "8",
+                        "--duration", str(seconds), "--reps", "1"], capture_output=True, text=True, check=True)
+        rep = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", str(data)],
+                             capture_output=True, text=True).stdout
+        costs = {"total": 0}
+        for line in rep.splitlines():
+            m = re.match(r"\s*([\d,]+)\s+\(\s*[\d.]+%\)\s+(.*)", line)
+            if not m:
+                continue
+            ir, name = int(m.group(1).replace(",", "")), m.group(2)
+            if "PROGRAM TOTALS" in name:
+                costs["total"] = ir
+            for key, function in PARTS:
+                if function in name and key not in costs:
+                    costs[key] = ir
+        runs.append((8 * 1000 * seconds, costs))
+    (s1, c1), (s2, c2) = runs
+    per = {k: (c2.get(k, 0) - c1.get(k, 0)) / (s2 - s1) for k in ["total"] + [p[0] for p in PARTS]}
+    per["rest"] = per["flight"] - per["plant"] - per["controller"] - per["reference"]
+    return per
+
+
+def fmt(x):
+    return f"{x / 1e6:.2f} M" if x >= 1e6 else f"{x / 1e3:.1f} k"
+
+
+def markdown(r):
+    scalar, b1, b2 = r["scalar_campaign"], r["batch_1"], r["batch_2"]
+    env, cf = r.get("vector_env"), r.get("crazyflow") or {}
+    best = max(b1["drone_steps_per_s_median"], b2["drone_steps_per_s_median"])
+    lines = [BEGIN, "",
+             f"Measured by `scripts/bench_batch.sh` at commit `{r['commit']}` (medians of {r['reps']} runs, "
+             f"{r['flights']} flights of {r['duration_s']:g} s; the machine of \"Machine\" above, shared: load average "
+             f"{r['load_average']:.2f} at the end of the run; lanes built "
+             + ("with `-DBIOQUAD_LANE_AVX2=ON`" if r["lane_avx2"] else "without AVX2, in SSE2 halves") + ").", "",
+             "| what | bioquad scalar | bioquad batched | crazyflow 0.4 (CPU, same run) |", "|---|---|---|---|",
+             f"| plain campaign: `disturbed` helix, `bb-fbsmc`, 1 kHz, rk4 (drone-steps/s) | "
+             f"{fmt(scalar['drone_steps_per_s_median'])} (bioquad_campaign, 2 threads) | "
+             f"{fmt(b1['drone_steps_per_s_median'])} (1 thread), {fmt(b2['drone_steps_per_s_median'])} (2 threads) | "
+             + (f"batched `Sim`, 1024 worlds, rk4 at 1 kHz: {fmt(cf['sim'])}" if "sim" in cf else "not measured") + " |",
+             f"| vector env, 1024 drones, `step()` from Python (env-steps/s) | - | "
+             + (f"{fmt(env)}" if env else "not measured") + " | "
+             + (f"`DroneReachPos-v0`, 1024 envs: {fmt(cf['vector_env'])}" if "vector_env" in cf else "not measured") + " |",
+             ""]
+    targets = [
+        ("campaign, plain helix, bb-fbsmc, 1 kHz rk4", best, 8e6, "drone-steps/s"),
+        ("vector env, 1024 drones, step() from Python", env or 0, 3e6, "env-steps/s"),
+    ]
+    lines += ["Targets of the batched engine:", "", "| target | measured | met? |", "|---|---|---|"]
+    for name, got, want, unit in targets:
+        verdict = "**met**" if got >= want else f"not met: {got / want:.0%} of it"
+        lines.append(f"| {name} >= {fmt(want)} {unit} | {fmt(got)} | {verdict} |")
+    if env and "vector_env" in cf:
+        ratio = env / cf["vector_env"]
+        lines.append(f"| vector env >= 3x crazyflow's CPU vector env | {ratio:.1f}x | "
+                     + ("**met**" if ratio >= 3 else "not met") + " |")
+    cg = r.get("callgrind")
+    if cg:
+        lines.append(f"| instructions per drone-step, plain <= 1,500 | {cg['total']:,.0f} | "
+                     + ("**met**" if cg["total"] <= 1500 else f"not met: {cg['total'] / 1500:.1f}x") + " |")
+        lines += ["", "Where the instructions of a batched drone-step go (callgrind, one thread, the marginal cost "
+                  "of a drone-step: two runs of 8 flights of 1 s and 2 s, their difference):", "",
+                  "| part | instructions per drone-step |", "|---|---|"]
+        for key, label in [("controller", "controller (LanePair::update: bb-fbsmc and the mixer)"),
+                           ("mixer", "  of which the mixer"),
+                           ("plant", "plant (rk4_step: 4 right-hand sides)"), ("reference", "reference (helix)"),
+                           ("rest", "rest of the flight: metrics, limits, disturbance steps"
+                                    + ("" if cg.get("reference") else ", the helix (inlined)")),
+                           ("total", "total")]:
+            if key == "reference" and not cg.get(key):
+                continue
+            lines.append(f"| {label} | {cg.get(key, 0):,.0f} |")
+        if r.get("scalar_instructions"):
+            lines += ["", f"The scalar engine's plain drone-step, for comparison: {r['scalar_instructions']:,.0f} "
+                      "instructions (docs/campaign_bench.json, scripts/campaign_bench.sh's callgrind run)."]
+    lines += ["", "The robustness slice (noise, several controllers, loops at their own rates) is not flown by the "
+              "batched engine yet (docs/batch.md, \"What it flies\"): its target is not measured.", "", END]
+    return "\n".join(lines)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--build", required=True, help="the build tree (bioquad_campaign, bioquad_batch_bench, python/)")
+    ap.add_argument("--crazyflow-python", help="python of a venv with crazyflow 0.4 (skipped if missing)")
+    ap.add_argument("--flights", type=int, default=200)
+    ap.add_argument("--duration", type=float, default=10)
+    ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--env-steps", type=int, default=200)
+    ap.add_argument("--callgrind", action="store_true")
+    ap.add_argument("--doc", help="docs/benchmarks.md: replace the batch-bench section")
+    ap.add_argument("--json", help="write the figures here")
+    ap.add_argument("--commit", default="?")
+    a = ap.parse_args()
+    build = Path(a.build)
+    r = {"commit": a.commit, "reps": a.reps, "flights": a.flights, "duration_s": a.duration}
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        spec = tmp / "plain.toml"
+        spec.write_text(campaign_bench.PLAIN.format(flights=a.flights, duration=a.duration))
+        r["scalar_campaign"] = campaign_bench.throughput(build / "apps" / "bioquad_campaign", spec, tmp / "plain.csv",
+                                                         a.reps, ["--threads", "2"])
+        exe = build / "src" / "sim" / "bioquad_batch_bench"
+        r["batch_1"] = batch(exe, a.flights, a.duration, a.reps, 1)
+        r["batch_2"] = batch(exe, a.flights, a.duration, a.reps, 2)
+        pyexe = sys.executable
+        env = subprocess.run([pyexe, "-c", VECTOR_ENV, str(build / "python"), "1024", str(a.env_steps), str(a.reps)],
+                             capture_output=True, text=True)
+        if env.returncode == 0:
+            r["vector_env"] = float(env.stdout.split()[-1])
+        else:
+            print("batch_bench.py: the vector env was not measured:", env.stderr.strip()[-300:], file=sys.stderr)
+        if a.crazyflow_python and Path(a.crazyflow_python).exists():
+            cf = subprocess.run([a.crazyflow_python, "-c", CRAZYFLOW, "1024", str(a.env_steps), str(a.reps)],
+                                capture_output=True, text=True)
+            if cf.returncode == 0:
+                r["crazyflow"] = json.loads(cf.stdout.strip().splitlines()[-1])
+            else:
+                print("batch_bench.py: crazyflow was not measured:", cf.stderr.strip()[-500:], file=sys.stderr)
+        if a.callgrind:
+            r["callgrind"] = callgrind(exe, tmp)
+    r["load_average"] = os.getloadavg()[0]
+    scalar_json = Path(__file__).resolve().parent.parent / "docs" / "campaign_bench.json"
+    if scalar_json.exists():
+        cg = json.loads(scalar_json.read_text()).get("callgrind") or {}
+        r["scalar_instructions"] = ((cg.get("plain") or {}).get("per_drone_step") or {}).get("total")
+    cache = build / "CMakeCache.txt"
+    r["lane_avx2"] = cache.exists() and "BIOQUAD_LANE_AVX2:BOOL=ON" in cache.read_text()
+    text = markdown(r)
+    print(text)
+    if a.json:
+        Path(a.json).write_text(json.dumps(r, indent=1) + "\n")
+    if a.doc:
+        doc = Path(a.doc).read_text()
+        if BEGIN in doc and END in doc:
+            doc = doc[: doc.index(BEGIN)] + text + doc[doc.index(END) + len(END):]
+        else:
+            doc = doc.rstrip("\n") + "\n\n## Batched engine (many drones per call)\n\n" + text + "\n"
+        Path(a.doc).write_text(doc)
+
+
+if __name__ == "__main__":
+    main()
