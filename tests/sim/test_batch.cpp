@@ -5,7 +5,9 @@
 
 #include <bioquad/sim/batch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -137,6 +139,32 @@ TEST(Batch, EachDroneHasItsOwnNoiseStreamTheSingleDroneSimulatorsOne) {
   EXPECT_GT(relative(run_batch({flights[0]})[0].metrics.torque_effort_N2m2s, runs[0].metrics.torque_effort_N2m2s), 1e-6);
 }
 
+TEST(Batch, Dopri5AtAFixedStepIsTheSingleDroneSimulatorsAdaptiveDopri5ToItsTolerance) {
+  // GIVEN converging flights integrated by dopri5: the batched engine at a fixed step of one control period,
+  // the single-drone simulator with its error control (rtol 1e-8, atol 1e-10: the defaults)
+  std::vector<Scenario> flights = sweep(4, 5);
+  for (Scenario& s : flights) {
+    s.method = Method::dopri5;
+    s.rtol = default_rtol;
+    s.atol = default_atol;
+  }
+  const std::vector<BatchRun> runs = run_batch(flights);
+  const std::vector<BatchRun> by_rk4 = run_batch(sweep(4, 5));
+  double worst = 0;
+  for (std::size_t i = 0; i < flights.size(); ++i) {
+    const Single want = single(flights[i]);
+    ASSERT_EQ(runs[i].result.status, RunStatus::complete);
+    worst = std::max({worst, relative(runs[i].metrics.rms_position_error_m, want.metrics.rms_position_error_m),
+                      relative(runs[i].metrics.torque_effort_N2m2s, want.metrics.torque_effort_N2m2s)});
+    // THEN the metrics agree to 1e-7 relative (both methods' errors, far below either's and rk4's difference)
+    EXPECT_LE(relative(runs[i].metrics.rms_position_error_m, want.metrics.rms_position_error_m), 1e-7) << i;
+    EXPECT_LE(relative(runs[i].metrics.torque_effort_N2m2s, want.metrics.torque_effort_N2m2s), 1e-7) << i;
+    // and the method is really another: not rk4's numbers
+    EXPECT_NE(runs[i].metrics.torque_effort_N2m2s, by_rk4[i].metrics.torque_effort_N2m2s);
+  }
+  std::printf("dopri5: largest relative difference of a metric: %.3g\n", worst);
+}
+
 TEST(Batch, AFaultedDroneIsStoppedAndReportedAndTheOthersFlyAsWithoutIt) {
   // GIVEN flights of which one starts with a non-finite state and one leaves a tight tracking limit
   std::vector<Scenario> flights = sweep(6, 7);
@@ -183,13 +211,13 @@ TEST(Batch, ADronesResultDependsNeitherOnItsLaneNeighboursNorOnTheThreads) {
 
 TEST(Batch, WhatItCannotFlyIsRefusedWithTheFlightAndTheReason) {
   std::vector<Scenario> flights = sweep(3, 1);
-  flights[2].method = Method::adams;
+  flights[2].method = Method::adams;  // CVODE: the single-drone simulator's only
   try {
     run_batch(flights);
     FAIL() << "no exception";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("flight 2"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("rk4"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("rk4 or dopri5"), std::string::npos) << e.what();
   }
   Scenario lee = plain();
   lee.kind = {PositionLaw::geometric, RateLaw::bio_sliding_mode, AttitudeLaw::geometric};

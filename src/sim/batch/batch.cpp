@@ -64,7 +64,7 @@ struct HeldSteps {
 
 /// Drones that can share a lane group: one pair, rate, length, step and code paths.
 bool same_group(const Scenario& a, const Scenario& b) {
-  return a.kind == b.kind && a.control_rate_hz == b.control_rate_hz && a.duration_s == b.duration_s &&
+  return a.kind == b.kind && a.method == b.method && a.control_rate_hz == b.control_rate_hz && a.duration_s == b.duration_s &&
          a.substeps == b.substeps && same_paths(a.controller.position, b.controller.position) &&
          same_paths(a.controller.angle, b.controller.angle);
 }
@@ -74,13 +74,33 @@ Vec4<L> within_limits(const Vec4<L>& w, const VehicleParams<L>& v) {
   return w.cwiseMax(v.rotor_speed_min_radps).cwiseMin(v.rotor_speed_max_radps);
 }
 
-/// RK4 over one control period [t0, t1] in `steps` equal steps, the input held: the single-drone
-/// simulator's step (runge_kutta.cpp), h = (t1 - t0) / steps.
-PlantState<L> integrate(const VehicleParams<L>& v, const RotorAllocation<L>& mixer, const PlantState<L>& x,
-                        const PlantInput<L>& u, double t0, double t1, int steps) {
+/// One Dormand-Prince 5(4) step (Dormand and Prince 1980, "A family of embedded Runge-Kutta formulae",
+/// J. Comput. Appl. Math. 6(1)) of the plant over h_s with the input held: its fifth-order solution at a
+/// fixed step, without the embedded error estimate (the right-hand side is autonomous with the input held).
+PlantState<L> dopri5_step(const VehicleParams<L>& v, const RotorAllocation<L>& mixer, const PlantState<L>& x,
+                          const PlantInput<L>& u, double h) {
+  using Packed = PlantState<L>::Packed;
+  const auto f = [&](const Packed& s) { return derivative(v, mixer, PlantState<L>::unpack(s), u).pack(); };
+  const auto c = [h](double a) { return L(h * a); };
+  const Packed y = x.pack();
+  const Packed k1 = f(y);
+  const Packed k2 = f(y + c(1.0 / 5) * k1);
+  const Packed k3 = f(y + c(3.0 / 40) * k1 + c(9.0 / 40) * k2);
+  const Packed k4 = f(y + c(44.0 / 45) * k1 + c(-56.0 / 15) * k2 + c(32.0 / 9) * k3);
+  const Packed k5 = f(y + c(19372.0 / 6561) * k1 + c(-25360.0 / 2187) * k2 + c(64448.0 / 6561) * k3 + c(-212.0 / 729) * k4);
+  const Packed k6 = f(y + c(9017.0 / 3168) * k1 + c(-355.0 / 33) * k2 + c(46732.0 / 5247) * k3 + c(49.0 / 176) * k4 +
+                      c(-5103.0 / 18656) * k5);
+  return PlantState<L>::unpack(y + c(35.0 / 384) * k1 + c(500.0 / 1113) * k3 + c(125.0 / 192) * k4 +
+                               c(-2187.0 / 6784) * k5 + c(11.0 / 84) * k6);
+}
+
+/// One control period [t0, t1] in `steps` equal steps, the input held: RK4 as the single-drone simulator's
+/// (runge_kutta.cpp), or Dormand-Prince 5 at the same fixed step; h = (t1 - t0) / steps.
+PlantState<L> integrate(Method method, const VehicleParams<L>& v, const RotorAllocation<L>& mixer,
+                        const PlantState<L>& x, const PlantInput<L>& u, double t0, double t1, int steps) {
   const double h = (t1 - t0) / double(steps);
   PlantState<L> y = x;
-  for (int i = 0; i < steps; ++i) y = rk4_step(v, mixer, y, u, L(h));
+  for (int i = 0; i < steps; ++i) y = method == Method::dopri5 ? dopri5_step(v, mixer, y, u, h) : rk4_step(v, mixer, y, u, L(h));
   return y;
 }
 
@@ -282,7 +302,7 @@ template <PositionLaw Position, RateLaw Rate> void fly_group(const Scenario* con
     in.rotor_speed_radps = command;
     in.dv_W = dv;
     in.M_d_B = dtau;
-    x = integrate(plant, mixer, x, in, t, t1, first.substeps);
+    x = integrate(first.method, plant, mixer, x, in, t, t1, first.substeps);
     // the integrator's checks: a finite state, away from the Euler-angle singularity
     const L residue = finite_residue(x.p_W) + finite_residue(x.v_W) + finite_residue(x.euler) + finite_residue(x.w_B);
     const M finite = residue == L(0);
@@ -351,7 +371,8 @@ std::optional<std::string> batch_unsupported(const Scenario& s) {
   if (!held_on_samples(s.disturbance.force_W, s.control_rate_hz) ||
       !held_on_samples(s.disturbance.torque_B, s.control_rate_hz))
     return std::string("disturbances other than constant ones and steps at control samples");
-  if (s.method != Method::rk4) return std::string("integrator method ") + method_name(s.method) + ": the batched engine integrates by rk4";
+  if (s.method != Method::rk4 && s.method != Method::dopri5)
+    return std::string("integrator method ") + method_name(s.method) + ": the batched engine integrates by rk4 or dopri5";
   return std::nullopt;
 }
 
@@ -553,7 +574,7 @@ struct BatchEnv::Impl {
     in.rotor_speed_radps = within_limits(w, plant);
     in.dv_W = dv;
     in.M_d_B = dtau;
-    g.x = integrate(plant, plant_mixer, g.x, in, 0.0, dt, scenario.substeps);
+    g.x = integrate(Method::rk4, plant, plant_mixer, g.x, in, 0.0, dt, scenario.substeps);
     g.t = g.t + L(dt);
     failed = failed || !(finite_residue(g.x.p_W) + finite_residue(g.x.v_W) + finite_residue(g.x.euler) +
                              finite_residue(g.x.w_B) == L(0));

@@ -4,8 +4,9 @@
 /// register of doubles) and across threads. Two uses:
 ///  - run_batch(): closed-loop flights of [P]'s pairs (Backstepping x SlidingMode, e.g. bb-fbsmc), one
 ///    scenario per drone (its own vehicle, gains, start, helix, constant disturbances, noise seed and
-///    safety limits), the plant by classical RK4 at a fixed step, rows and metrics as the single-drone
-///    simulator's (equal to it to the bound test_batch states);
+///    safety limits), the plant by classical RK4 (the single-drone simulator's method) or Dormand-Prince 5
+///    at the scenario's fixed step (substeps per control period; dopri5 without its error control), rows
+///    and metrics as the single-drone simulator's (equal to it to the bounds test_batch states);
 ///  - BatchEnv: N drones stepped from outside, one call for all (the Gymnasium vector environment).
 /// A drone that faults (its state or its controller's values not finite, or a safety limit) is stopped
 /// and reported; the other drones of its lane group fly on. Each drone's numbers depend on its own
@@ -25,7 +26,7 @@ namespace bioquad::sim {
 
 /// Why the batched engine cannot fly a scenario (one line), or nothing. It flies [P]'s pairs with every
 /// loop at the control rate, on a helix, with the truth or [noise] as measurement, constant disturbances,
-/// no motor lag, drag or wind, the rk4 method.
+/// no motor lag, drag or wind, the rk4 or dopri5 method.
 std::optional<std::string> batch_unsupported(const Scenario& s);
 
 /// One drone's flight: as RunResult, with the metrics the batched engine accumulates (Metrics' samples,
