@@ -17,13 +17,13 @@ endif()
 
 # A shared module links the static simulator libraries: they must be position independent (the same
 # objects serve the CLI; -fPIC does not change a floating-point result).
-set_target_properties(bioquad_scenario bioquad_simcore PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(bioquad_scenario bioquad_simcore bioquad_batch PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(bioquad_py_dir ${CMAKE_BINARY_DIR}/python/bioquad)
 # NOMINSIZE: nanobind would compile the module with -Os, and the inline templates it instantiates (the
 # cascade, the plant derivative) would then replace the -O3 ones bioquad_simcore runs: the same code as the CLI.
 nanobind_add_module(_core NB_STATIC NOMINSIZE src/module.cpp)
-target_link_libraries(_core PRIVATE bioquad_simcore bioquad::bioquad)
+target_link_libraries(_core PRIVATE bioquad_simcore bioquad_batch bioquad::bioquad)
 # With the Crazyflie firmware (cmake/crazyflie.cmake) the module flies its controllers (cf-*) and is then a
 # GPL-3.0 combined work (bioquad.external_code_notice(), docs/crazyflie.md); the wheel is built without it.
 if(bioquad_CRAZYFLIE_ENABLED)
