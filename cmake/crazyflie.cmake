@@ -43,13 +43,17 @@ FetchContent_MakeAvailable(crazyflie_firmware)
 set(BIOQUAD_CRAZYFLIE_SOURCE_DIR ${crazyflie_firmware_SOURCE_DIR})
 
 set(bioquad_cf_src ${BIOQUAD_CRAZYFLIE_SOURCE_DIR}/src)
-set(bioquad_cf_sources
+# The PID's and INDI's files keep their state in file-scope statics (INDI runs the PID's position and
+# attitude controllers), some of which their inits do not clear: their own library, below.
+set(bioquad_cf_pid_indi_sources
   modules/src/controller/controller_pid.c
   modules/src/controller/position_controller_pid.c
   modules/src/controller/attitude_pid_controller.c
-  modules/src/controller/controller_mellinger.c
   modules/src/controller/controller_indi.c
-  modules/src/controller/position_controller_indi.c
+  modules/src/controller/position_controller_indi.c)
+list(TRANSFORM bioquad_cf_pid_indi_sources PREPEND ${BIOQUAD_CRAZYFLIE_SOURCE_DIR}/src/)
+set(bioquad_cf_sources
+  modules/src/controller/controller_mellinger.c
   modules/src/controller/controller_brescianini.c
   modules/src/controller/controller_lee.c
   modules/src/power_distribution_quadrotor.c
@@ -57,7 +61,7 @@ set(bioquad_cf_sources
   utils/src/filter.c
   utils/src/num.c)
 list(TRANSFORM bioquad_cf_sources PREPEND ${bioquad_cf_src}/)
-foreach(f IN LISTS bioquad_cf_sources)
+foreach(f IN LISTS bioquad_cf_sources bioquad_cf_pid_indi_sources)
   if(NOT EXISTS ${f})
     message(FATAL_ERROR "bioquad: ${f} not found: ${BIOQUAD_CRAZYFLIE_SOURCE_DIR} is not crazyflie-firmware at ${BIOQUAD_CRAZYFLIE_COMMIT}")
   endif()
@@ -93,6 +97,17 @@ find_library(bioquad_libm m)
 if(bioquad_libm)
   target_link_libraries(bioquad_cf_firmware PUBLIC ${bioquad_libm})
 endif()
+# The PID's and INDI's statics: their objects' .data and .bss renamed to sections of their own, so that the
+# driver (crazyflie_controllers.cpp) finds them between the linker's __start_/__stop_ symbols and gives each
+# flight the values they had when the program loaded, as a fresh process would.
+add_library(bioquad_cf_firmware_pid_indi STATIC ${bioquad_cf_pid_indi_sources})
+target_compile_options(bioquad_cf_firmware_pid_indi PRIVATE -O2 -fno-strict-aliasing -w)
+set_target_properties(bioquad_cf_firmware_pid_indi PROPERTIES POSITION_INDEPENDENT_CODE ON C_STANDARD 11)
+target_link_libraries(bioquad_cf_firmware_pid_indi PUBLIC bioquad_cf_firmware)
+add_custom_command(TARGET bioquad_cf_firmware_pid_indi POST_BUILD
+  COMMAND ${CMAKE_OBJCOPY} --rename-section .data=bioquad_cf_pid_indi_data
+                           --rename-section .bss=bioquad_cf_pid_indi_bss $<TARGET_FILE:bioquad_cf_firmware_pid_indi>
+  VERBATIM)
 set(bioquad_CRAZYFLIE_ENABLED ON)
 
 # GPL-3.0: bioquad's driver of the firmware's stabilizer tick (src/sim/crazyflie/), which calls the
@@ -113,6 +128,7 @@ target_compile_features(bioquad_cf_oot PUBLIC cxx_std_17)
 add_library(bioquad_cf_driver STATIC ${PROJECT_SOURCE_DIR}/src/sim/crazyflie/crazyflie_stabilizer.cpp
             ${PROJECT_SOURCE_DIR}/src/sim/crazyflie/crazyflie_controllers.cpp)
 target_include_directories(bioquad_cf_driver PUBLIC ${PROJECT_SOURCE_DIR}/src/sim/crazyflie)
-target_link_libraries(bioquad_cf_driver PUBLIC bioquad::bioquad bioquad_scenario bioquad_cf_firmware bioquad_cf_oot
+target_link_libraries(bioquad_cf_driver PUBLIC bioquad::bioquad bioquad_scenario bioquad_cf_firmware_pid_indi
+                      bioquad_cf_firmware bioquad_cf_oot
                       PRIVATE bioquad_warnings)
 target_compile_features(bioquad_cf_driver PUBLIC cxx_std_17)

@@ -47,7 +47,7 @@ else()
                    OUTPUT_DIR ${bioquad_cf_py_dir} OUTFILE_DIR ${CMAKE_CURRENT_BINARY_DIR}/swig)
   set_target_properties(bioquad_cffirmware PROPERTIES OUTPUT_NAME _cffirmware PREFIX ""
                         LIBRARY_OUTPUT_DIRECTORY ${bioquad_cf_py_dir})
-  target_link_libraries(bioquad_cffirmware PRIVATE bioquad_cf_firmware Python::Module)
+  target_link_libraries(bioquad_cffirmware PRIVATE bioquad_cf_firmware_pid_indi Python::Module)
   target_compile_options(bioquad_cffirmware PRIVATE -O2 -w)
   if(Python_SOABI)
     set_target_properties(bioquad_cffirmware PROPERTIES SUFFIX ".${Python_SOABI}${CMAKE_SHARED_MODULE_SUFFIX}")
@@ -84,7 +84,7 @@ add_executable(bioquad_cf_m4f_replay m4f/replay.cpp m4f/host_io.cpp
 target_include_directories(bioquad_cf_m4f_replay PRIVATE ${PROJECT_SOURCE_DIR}/src/sim m4f
                            ${PROJECT_SOURCE_DIR}/examples/crazyflie ${PROJECT_SOURCE_DIR}/examples/firmware)
 target_compile_definitions(bioquad_cf_m4f_replay PRIVATE CONFIG_CONTROLLER_OOT=1 BIOQUAD_OOT_SCALAR=float)
-target_link_libraries(bioquad_cf_m4f_replay PRIVATE bioquad_cf_firmware bioquad_simcore bioquad_warnings)
+target_link_libraries(bioquad_cf_m4f_replay PRIVATE bioquad_cf_firmware_pid_indi bioquad_simcore bioquad_warnings)
 find_program(BIOQUAD_ARM_GCC arm-none-eabi-gcc)
 find_program(BIOQUAD_ARM_GXX arm-none-eabi-g++)
 find_program(BIOQUAD_ARM_SIZE arm-none-eabi-size)

@@ -116,15 +116,8 @@ class WithTheFirmware(unittest.TestCase):
             self.assertEqual(len(rows[0]), 1 + 4 * 6)
             self.assertEqual(rows[0][0], rows[1][0])
             header = rows[0][0].split(",")
-            # cf-indi keeps a residue of its own statics from flight to flight that neither its init nor the
-            # driver's reset reaches (docs/crazyflie.md): its rows agree to 1e-2 of its RMS error (2e-3 measured),
-            # every other controller's bit for bit
             for one, four in zip(rows[0][1:], rows[1][1:]):
-                a, b = dict(zip(header, one.split(","))), dict(zip(header, four.split(",")))
-                if a["controller"] == "cf-indi":
-                    self.assertLess(abs(float(a["rms_position_error_m"]) / float(b["rms_position_error_m"]) - 1), 1e-2)
-                else:
-                    self.assertEqual(one, four, a["controller"])
+                self.assertEqual(one, four, one.split(",")[header.index("controller")])
             for line in rows[0][1:]:
                 row = dict(zip(header, line.split(",")))
                 if row["flight"] != "3" or row["controller"] not in ("cf-pid", "cf-indi", "cf-brescianini", "cf-oot-bbi-lee"):
@@ -134,10 +127,7 @@ class WithTheFirmware(unittest.TestCase):
                 self.assertEqual(cmd[0], "bioquad_sim")
                 alone = subprocess.run([SIM] + cmd[1:] + ["--quiet", "--summary", "-"], capture_output=True, text=True)
                 m = json.loads(alone.stdout)["metrics"]
-                if row["controller"] == "cf-indi":
-                    self.assertLess(abs(float(row["rms_position_error_m"]) / m["rms_position_error_m"] - 1), 1e-2)
-                else:
-                    self.assertEqual(float(row["rms_position_error_m"]), m["rms_position_error_m"], row["controller"])
+                self.assertEqual(float(row["rms_position_error_m"]), m["rms_position_error_m"], row["controller"])
 
     def test_it_says_it_links_gpl_code(self):
         for flag in ("--version", "--help"):

@@ -13,6 +13,12 @@ extern "C" {
 #include <cmath>
 #include <cstdint>
 #include <mutex>
+#include <vector>
+
+// The PID's and INDI's file-scope statics: cmake/crazyflie.cmake renames their objects' .data and .bss, and
+// the linker brackets each with these symbols.
+extern "C" char __start_bioquad_cf_pid_indi_data[], __stop_bioquad_cf_pid_indi_data[];
+extern "C" char __start_bioquad_cf_pid_indi_bss[], __stop_bioquad_cf_pid_indi_bss[];
 
 namespace bioquad::sim {
 
@@ -28,6 +34,15 @@ static_assert(CrazyflieFacts::stabilizer_rate_hz == RATE_MAIN_LOOP && CrazyflieF
 namespace {
 constexpr double deg_per_rad = 180.0 / 3.14159265358979323846;
 constexpr double gravity_mps2 = double(GRAVITY_MAGNITUDE);  // the firmware's unit G
+
+// Their values when the program loaded (copied during static initialisation, before any flight), put back
+// before each PID or INDI flight's init: every flight starts from them, as in a fresh process, whatever
+// flew before it (its caller holds the PID's and INDI's lock, crazyflie_controllers.cpp).
+const std::vector<char> pid_indi_data_at_load(__start_bioquad_cf_pid_indi_data, __stop_bioquad_cf_pid_indi_data);
+void restore_pid_indi_statics() noexcept {
+  std::copy(pid_indi_data_at_load.begin(), pid_indi_data_at_load.end(), __start_bioquad_cf_pid_indi_data);
+  std::fill(__start_bioquad_cf_pid_indi_bss, __stop_bioquad_cf_pid_indi_bss, char(0));
+}
 }  // namespace
 
 std::optional<CrazyflieController> parse_crazyflie_controller(std::string_view name) noexcept {
@@ -66,6 +81,7 @@ void CrazyflieStabilizer::reset() noexcept {
   out_ = {};
   tick_ = 1;  // stabilizer.c: "Initialize stabilizerStep to something else than 0"
   last_v_W_.reset();
+  if (controller_ == CrazyflieController::pid || controller_ == CrazyflieController::indi) restore_pid_indi_statics();
   powerDistributionInit();
   switch (controller_) {
     case CrazyflieController::pid: controllerPidInit(); break;
@@ -85,8 +101,7 @@ void CrazyflieStabilizer::prime() noexcept {
   // changes), then one call on an all-zero setpoint and sensors and a level vehicle at rest at the origin,
   // at a tick where every loop runs (10: attitude and position), put every static in the same state before
   // each flight, whatever flew before it in the process (the commands it holds until its loops first run
-  // are that call's). Not quite for INDI: a residue of its own statics that neither its init nor this
-  // clears stays (docs/crazyflie.md: 2e-3 of its RMS error).
+  // are that call's). The PID's and INDI's statics are back at their load-time values by then (reset()).
   if (controller_ != CrazyflieController::pid && controller_ != CrazyflieController::indi &&
       controller_ != CrazyflieController::brescianini)
     return;

@@ -22,7 +22,7 @@
 /// Its reset()/update()/output() fit bioquad's flight-controller interface (flight_controller.hpp,
 /// flight_controller_of()). The firmware's PID, INDI and Brescianini controllers keep their state in
 /// file-scope statics: one driver of each of those at a time (PID and INDI share the PID's). reset() puts
-/// those statics in the same state before every flight (INDI up to a residue, docs/crazyflie.md).
+/// those statics in the same state before every flight (the PID's and INDI's back at their load-time values).
 
 #include <bioquad/crazyflie.hpp>
 #include <bioquad/mixer.hpp>
