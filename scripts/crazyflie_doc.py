@@ -2,7 +2,8 @@
 """The Crazyflie comparison of docs/crazyflie.md ("The comparison"), from flights: every controller of the
 firmware (cf-pid, cf-mellinger, cf-indi, cf-brescianini, cf-lee) and every bioquad pair in the firmware's
 controller slot (cf-oot-<pair>), all through the same stabilizer loop, on the four Crazyflie scenarios
-clean and under the Crazyflie campaign (examples/campaigns/crazyflie.toml).
+clean and under the Crazyflie campaign (examples/campaigns/crazyflie.toml); bioquad's pairs also on the two
+helices at the firmware PID's tilt limit, beside their own.
 
 Usage:
     python3 scripts/crazyflie_doc.py --sim BUILD/apps/bioquad_sim --campaign BUILD/apps/bioquad_campaign
@@ -27,6 +28,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import campaign_report  # noqa: E402  (scripts/campaign_report.py: the rows reader)
+import limits  # noqa: E402  (scripts/limits.py: a pair's limits table)
 import plot  # noqa: E402  (scripts/plot.py: figure style)
 import summary_json  # noqa: E402  (scripts/summary_json.py)
 
@@ -49,6 +51,11 @@ LENGTH_SCALE = 1 / 8  # crazyflie_scaling().length: [P]'s 8 m helix radius to th
 TRACKING_RMS_M = 0.5 * LENGTH_SCALE  # claim d's "keeps tracking" (0.5 m on [P]'s vehicle)
 TILT_MAX_RAD = 1.2  # claim e's bound on the peak tilt
 BOUNDED_RMS_M = 1.0  # claim e's "bounded" on the Crazyflie: an RMS error below the 1 m helix radius
+# The firmware PID's attitude command limit: PID_VEL_ROLL_MAX = PID_VEL_PITCH_MAX = 20 deg
+# (platform_defaults_cf2.h) times rpLimitOverhead = 1.10 (position_controller_pid.c), per axis. bioquad's
+# pairs fly the two helices again with it as their tilt limit (a cone: at most the PID's per-axis box).
+PID_TILT_DEG = 20.0 * 1.10
+BOTH_WAYS = ["crazyflie_helix", "crazyflie_disturbed"]
 
 
 class InputError(Exception):
@@ -62,9 +69,12 @@ def pair_names(sim):
     return text.split("controllers:\n", 1)[1].split()
 
 
-def fly(sim, work, scenario, controller):
-    out = work / f"{scenario}-{controller}.json"
+def fly(sim, work, scenario, controller, tilt_rad=None):
+    out = work / f"{scenario}-{controller}{'' if tilt_rad is None else '-tilt'}.json"
     cmd = [str(sim), "--scenario", scenario, "--controller", controller, "--quiet", "--summary", str(out)]
+    if tilt_rad is not None:  # the pair's own tilt limit key (scripts/limits.py), set to the PID's
+        pair = controller.removeprefix("cf-oot-")
+        cmd += ["--set", f"controller.{limits.own_table(pair)}.max_tilt_rad={tilt_rad!r}"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode not in (0, 3, 4):  # 3, 4: the run started and ended in a fault (docs/simulator.md)
         raise InputError(f"{' '.join(cmd)} exited {proc.returncode}: {proc.stderr.strip()}")
@@ -239,7 +249,43 @@ def claims(clean, pairs):
     return lines
 
 
-def render(clean, stats, costs, names, pairs, meta, wall_s, figs):
+def both_ways(clean, tilted, pairs):
+    """bioquad's pairs on the two helices at their own tilt limit and at the firmware PID's, beside cf-pid."""
+    def err(run, metric="rms_position_error_after_transient_m"):
+        return tracked(run, metric)
+
+    def score(runs):  # geometric mean of the two helices; a fault counts as 1 m
+        v = [x if x is not None else 1.0 for x in runs]
+        return math.exp(sum(math.log(max(x, 1e-9)) for x in v) / len(v))
+
+    names = ["cf-oot-" + p for p in pairs]
+    own = {n: score([err(clean[(s, n)]) for s in BOTH_WAYS]) for n in names}
+    low = {n: score([err(tilted[(s, n)]) for s in BOTH_WAYS]) for n in names}
+    pid = score([err(clean[(s, "cf-pid")]) for s in BOTH_WAYS])
+    out = ["### bioquad's pairs at the firmware PID's tilt limit", ""]
+    out.append(f"`cf-pid` limits its roll and pitch commands to {PID_TILT_DEG:.0f} deg each (`PID_VEL_ROLL_MAX`, "
+               f"`PID_VEL_PITCH_MAX` times `rpLimitOverhead`); bioquad's pairs tilt up to their own limit (60 deg; "
+               f"45 deg for the `px4` pairs). Both ways, on the two helices: RMS error after the transient [mm] at "
+               f"the pair's own tilt limit and at {PID_TILT_DEG:.0f} deg, and the time at that limit [s] on the "
+               f"disturbed helix; `-` a fault.")
+    out += ["", f"| controller | helix, own | helix, {PID_TILT_DEG:.0f} deg | disturbed, own | disturbed, "
+            f"{PID_TILT_DEG:.0f} deg | at tilt limit, disturbed, {PID_TILT_DEG:.0f} deg |", "|---|---:|---:|---:|---:|---:|"]
+    for n in sorted(names, key=lambda n: low[n]):
+        cells = []
+        for s in BOTH_WAYS:
+            cells += [mm(err(clean[(s, n)]) if err(clean[(s, n)]) is not None else math.nan),
+                      mm(err(tilted[(s, n)]) if err(tilted[(s, n)]) is not None else math.nan)]
+        t = tilted[("crazyflie_disturbed", n)]["metrics"].get("time_at_tilt_limit_s")
+        out.append(f"| `{n}` | " + " | ".join(cells) + f" | {fmt(t)} |")
+    best_own, best_low = min(names, key=lambda n: own[n]), min(names, key=lambda n: low[n])
+    moved = sorted(names, key=lambda n: low[n] / own[n])[-1]
+    out += ["", f"By the geometric mean of the two helices, `cf-pid` gives {mm(pid)} mm; the best pair at its own "
+            f"limit `{best_own}` {mm(own[best_own])} mm, the best at {PID_TILT_DEG:.0f} deg `{best_low}` "
+            f"{mm(low[best_low])} mm. The limit moves `{moved}` most: {mm(own[moved])} mm to {mm(low[moved])} mm.", ""]
+    return out
+
+
+def render(clean, stats, costs, names, pairs, meta, wall_s, figs, tilted):
     def score(n):  # geometric mean of the four scenarios' tracking; a fault counts as 1 m
         v = [tracked(clean[(s, n)], m) for s, m, _ in SCENARIOS]
         return math.exp(sum(math.log(max(x if x is not None else 1.0, 1e-9)) for x in v) / len(v))
@@ -256,7 +302,8 @@ def render(clean, stats, costs, names, pairs, meta, wall_s, figs):
                f"attitude (500 Hz) and position (100 Hz) divisions, its power distribution, motor cap and thrust map, "
                f"on the `crazyflie` vehicle. The firmware's controllers keep the firmware's gains and limits; bioquad's "
                f"{len(pairs)} pairs fly as `cf-oot-<pair>` with the gains of the rule above and their own limits in "
-               f"angle and rate (60 deg tilt), at the same rotor limits.")
+               f"angle and rate (60 deg tilt), at the same rotor limits; on the two helices they fly again at the "
+               f"firmware PID's tilt limit (below).")
     out += ["", "### Clean: the four Crazyflie scenarios", ""]
     out.append("RMS position error [mm]: after the transient (t >= 20 s) on the helices, over the whole flight on the "
                "step and the figure-eight; `-` a fault. Torque total variation [N m/s] and time at the rotor limits [s] "
@@ -285,6 +332,7 @@ def render(clean, stats, costs, names, pairs, meta, wall_s, figs):
         out.append(f"| `{n}` | {s['pass']}/{s['flights']} | {s['faults']} | {mm(s['median_rms'] if s['median_rms'] is not None else math.nan)} | "
                    f"{mm(s['max_rms'] if s['max_rms'] is not None else math.nan)} | {fmt(s['median_limits'])} | {fmt(s['median_tv'])} |")
     out += ["", f"![campaign](figures/{figs[1].name})", ""]
+    out += both_ways(clean, tilted, pairs)
 
     out += ["### Which controller wins on the Crazyflie", ""]
     sf, sb = score(best_fw), score(best_bq)
@@ -340,6 +388,10 @@ def main():
             with ThreadPoolExecutor(max_workers=a.jobs) as pool:
                 results = list(pool.map(lambda j: fly(a.sim, work, *j), jobs))
             clean = dict(zip(jobs, results))
+            tilt_jobs = [(s, "cf-oot-" + p) for s in BOTH_WAYS for p in pairs]
+            with ThreadPoolExecutor(max_workers=a.jobs) as pool:
+                tilt_results = list(pool.map(lambda j: fly(a.sim, work, *j, math.radians(PID_TILT_DEG)), tilt_jobs))
+            tilted = dict(zip(tilt_jobs, tilt_results))
             rows = Path(a.rows) if a.rows else work / "campaign.csv"
             t0 = time.monotonic()
             if not a.rows:
@@ -349,7 +401,7 @@ def main():
             meta, stats = campaign_stats(rows, names)
         figures = Path(a.figures)
         figs = [figure_clean(clean, names, figures), figure_campaign(stats, names, figures)]
-        block = render(clean, stats, costs, names, pairs, meta, wall, figs)
+        block = render(clean, stats, costs, names, pairs, meta, wall, figs, tilted)
         head, rest = text.split(BEGIN, 1)
         doc.write_text(head + block + rest.split(END, 1)[1])
         print(f"crazyflie_doc: wrote {doc} and {', '.join(str(f) for f in figs)}")
