@@ -60,15 +60,9 @@ template <typename Scalar_, PositionLaw Position, RateLaw Rate> class LanePair {
   using Scalar = Scalar_;
   using Outer = Backstepping<Scalar, Position>;
   using Attitude = SlidingMode<Scalar, Rate>;
-  struct Params {
-    VehicleParams<Scalar> model;
-    typename Outer::Params outer;
-    typename Attitude::Params attitude;
-  };
-  struct State {
-    typename Outer::State outer;
-    typename Attitude::State attitude;
-  };
+  // The composer's own parameters and state (FixedPair's), stepped here in the lanes' sequence.
+  using Params = typename Cascade<Outer, Attitude, false>::Params;
+  using State = typename Cascade<Outer, Attitude, false>::State;
 
   LanePair() noexcept { set_params(Params{}); }
   void set_params(const Params& prm) noexcept {
