@@ -11,6 +11,9 @@ set(bioquad_IS_TOP ${PROJECT_IS_TOP_LEVEL})
 option(BIOQUAD_BUILD_TESTS    "Build the bioquad unit tests"               ${bioquad_IS_TOP})
 option(BIOQUAD_BUILD_SIM      "Build the CVODE simulator and apps"         ${bioquad_IS_TOP})
 option(BIOQUAD_BUILD_EXAMPLES "Build the examples"                         ${bioquad_IS_TOP})
+# The measurement apps bioquad_cvode_bench and bioquad_integrator_bench (scripts/bench.sh, scripts/integrators.sh):
+# no test runs them, so the test command (scripts/test.sh) leaves them out.
+option(BIOQUAD_BUILD_MEASUREMENT_APPS "Build the measurement apps (bioquad_cvode_bench, bioquad_integrator_bench)" ${bioquad_IS_TOP})
 option(BIOQUAD_INSTALL        "Generate install rules and package config"  ${bioquad_IS_TOP})
 option(BIOQUAD_WERROR         "Treat warnings as errors in bioquad's own targets" ${bioquad_IS_TOP})
 # Double on bioquad's own elementary functions as well (include/bioquad/elementary.hpp, docs/paper-notes.md C19):

@@ -16,13 +16,15 @@ if(bioquad_CRAZYFLIE_ENABLED)
   endforeach()
 endif()
 
-# Measures the integrator choice recorded in docs/simulator.md (not part of the product).
-add_executable(bioquad_cvode_bench bioquad_cvode_bench.cpp)
-target_link_libraries(bioquad_cvode_bench PRIVATE bioquad_simcore bioquad_warnings CLI11::CLI11)
+if(BIOQUAD_BUILD_MEASUREMENT_APPS)
+  # Measures the integrator choice recorded in docs/simulator.md (not part of the product).
+  add_executable(bioquad_cvode_bench bioquad_cvode_bench.cpp)
+  target_link_libraries(bioquad_cvode_bench PRIVATE bioquad_simcore bioquad_warnings CLI11::CLI11)
 
-# Measures the Runge-Kutta integrators against CVODE (docs/simulator.md, "Integrators"; scripts/integrators.sh).
-add_executable(bioquad_integrator_bench bioquad_integrator_bench.cpp)
-target_link_libraries(bioquad_integrator_bench PRIVATE bioquad_simcore bioquad_warnings CLI11::CLI11)
+  # Measures the Runge-Kutta integrators against CVODE (docs/simulator.md, "Integrators"; scripts/integrators.sh).
+  add_executable(bioquad_integrator_bench bioquad_integrator_bench.cpp)
+  target_link_libraries(bioquad_integrator_bench PRIVATE bioquad_simcore bioquad_warnings CLI11::CLI11)
+endif()
 
 # Generates the key tables of docs/scenarios.md from the scenario schema; ctest schema_doc_current fails
 # when the committed tables are stale.

@@ -24,7 +24,8 @@ rm -f "$RAW"/*.json "$RAW"/*.txt "$RAW"/*.out
 
 log "configure + build (Release) in $BUILD_DIR"
 cmake -S "$ROOT" -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DBIOQUAD_BUILD_TESTS=OFF \
-  -DBIOQUAD_BUILD_EXAMPLES=OFF -DBIOQUAD_BUILD_FIRMWARE_TESTS=OFF -DBIOQUAD_BUILD_BENCHMARKS=ON >"$RAW/cmake.txt"
+  -DBIOQUAD_BUILD_EXAMPLES=OFF -DBIOQUAD_BUILD_FIRMWARE_TESTS=OFF -DBIOQUAD_BUILD_BENCHMARKS=ON \
+  -DBIOQUAD_BUILD_MEASUREMENT_APPS=ON >"$RAW/cmake.txt"
 PY_TARGETS=()
 if [ -x "$ROOT/.venv/bin/python" ] && grep -q '^BIOQUAD_BUILD_PYTHON:BOOL=ON' "$BUILD_DIR/CMakeCache.txt"; then
   PY_TARGETS=(_core bioquad_python_sources)

@@ -11,7 +11,9 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 BUILD_DIR=${BUILD_DIR:-build/release}
 DURATION=${DURATION:-100}
-if [ ! -f "$BUILD_DIR/build.ninja" ]; then cmake --preset release >/dev/null; fi
+# The measurement apps are off in the test command's release tree (scripts/test.sh): switched on here.
+if [ ! -f "$BUILD_DIR/build.ninja" ]; then cmake --preset release -DBIOQUAD_BUILD_MEASUREMENT_APPS=ON >/dev/null
+else cmake "$BUILD_DIR" -DBIOQUAD_BUILD_MEASUREMENT_APPS=ON >/dev/null; fi
 cmake --build "$BUILD_DIR" --target bioquad_integrator_bench >/dev/null
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT

@@ -1,14 +1,13 @@
 #!/usr/bin/env bash
 # Build bioquad (release preset) and run the full test suite, then build and run it again under
-# AddressSanitizer and UndefinedBehaviorSanitizer (asan preset). The asan run skips (CMakePresets.json)
-# fuzz_scenario, which is built with both sanitizers already, and firmware_build, firmware_qemu_run,
-# firmware_compare and firmware_cost, which cross-compile the ARM image and run it under QEMU: no host
-# code of theirs to sanitize (firmware_record, their host side, does run), and the Python module (an
-# ASan-instrumented extension cannot load into an uninstrumented interpreter). Before the suite, the
-# Python package is installed into .venv and built as a wheel (scripts/install_python.sh). Extra
-# arguments go to both ctest runs. Exits with the first failing status. The sanitizer build keeps line
-# tables only (-g1: about 40 % less compile time than -g), drops [[gnu::flatten]] (src/sim/plant_model.hpp)
-# and builds the typed tests in double only (tests/scalars.hpp); docs/testing.md says what each run leaves out.
+# AddressSanitizer and UndefinedBehaviorSanitizer (asan preset). The asan build leaves out (CMakePresets.json,
+# docs/testing.md) what runs no host code of its own: the fuzzer (built with both sanitizers already), the
+# Cortex-M4F image under QEMU with its host-side recorder, the install test, the plots, the example, the
+# measurement apps, and the Python module (an ASan-instrumented extension cannot load into an uninstrumented
+# interpreter). Before the suite, the Python package is installed into .venv and built as a wheel
+# (scripts/install_python.sh). Extra arguments go to both ctest runs. Exits with the first failing status.
+# The sanitizer build keeps line tables only (-g1: about 40 % less compile time than -g), drops
+# [[gnu::flatten]] (src/sim/plant_model.hpp) and builds the typed tests in double only (tests/scalars.hpp).
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -31,7 +30,7 @@ cf=../shared/vendor/crazyflie-firmware; cf_args=(); [ -d "$cf" ] && cf_args=(-DF
 # The Python module is built once, by pip (scripts/install_python.sh), and its tests run on that install;
 # the benchmarks build in their own tree (scripts/bench.sh).
 cmake --preset release "${cf_args[@]}" -DBIOQUAD_BUILD_PYTHON=OFF -DBIOQUAD_PYTHON_TESTS_INSTALLED=ON \
-  -DBIOQUAD_BUILD_BENCHMARKS=OFF
+  -DBIOQUAD_BUILD_BENCHMARKS=OFF -DBIOQUAD_BUILD_MEASUREMENT_APPS=OFF
 cmake --build --preset release
 phase "release build"
 bash scripts/install_python.sh --wheel

@@ -45,7 +45,10 @@ bioquad_add_test(test_controllers test_controllers.cpp)
 bioquad_add_test(test_hand_filters UNIT test_hand_filters.cpp)
 bioquad_add_test(test_hand_rate UNIT test_hand_rate.cpp)
 bioquad_add_test(test_hand_computed UNIT test_hand_computed.cpp)
-bioquad_add_test(test_float_smoothness test_float_smoothness.cpp)
+# Float against double: nothing to test in a double-only build.
+if(NOT BIOQUAD_TEST_DOUBLE_ONLY)
+  bioquad_add_test(test_float_smoothness test_float_smoothness.cpp)
+endif()
 bioquad_add_test(test_geometric_control UNIT test_geometric_control.cpp)
 bioquad_add_test(test_px4_control UNIT test_px4_control.cpp)
 bioquad_add_test(test_bio_integral_control UNIT test_bio_integral_control.cpp)
@@ -68,6 +71,7 @@ add_executable(test_firmware_config firmware/firmware_config.cpp)
 target_link_libraries(test_firmware_config PRIVATE bioquad::bioquad bioquad_warnings)
 target_compile_options(test_firmware_config PRIVATE -fno-exceptions -fno-rtti ${bioquad_unit_test_flags})
 add_test(NAME firmware_config COMMAND test_firmware_config)
+set_tests_properties(firmware_config PROPERTIES COST 22)  # started early: tests/sim/CMakeLists.txt, COST
 
 # The installed package and add_subdirectory() both work for an outside project.
 add_test(NAME install_consumer

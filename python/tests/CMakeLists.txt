@@ -9,7 +9,7 @@ endif()
 add_test(NAME python_pytest
          COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(python_pytest PROPERTIES ENVIRONMENT "${bioquad_pytest_env}" TIMEOUT 600)
+set_tests_properties(python_pytest PROPERTIES ENVIRONMENT "${bioquad_pytest_env}" TIMEOUT 600 COST 30)
 
 # The package as pip installed it into the environment (scripts/test.sh installs it first; skipped if not).
 add_test(NAME python_installed COMMAND ${Python_EXECUTABLE} -I ${CMAKE_CURRENT_SOURCE_DIR}/installed_check.py

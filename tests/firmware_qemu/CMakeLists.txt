@@ -44,6 +44,7 @@ set(replay_steps 3000)  # 0.3 s at the paper preset's 10 kHz
 add_test(NAME firmware_record
          COMMAND bioquad_fw_record ${replay_steps} inputs.bin host_outputs.bin
          WORKING_DIRECTORY ${work})
+set_tests_properties(firmware_record PROPERTIES COST 20)  # started early: tests/sim/CMakeLists.txt, COST
 
 add_test(NAME firmware_build
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${fw_build}
@@ -70,7 +71,7 @@ add_test(NAME firmware_cost
                  --objdump ${BIOQUAD_ARM_OBJDUMP})
 
 set_tests_properties(firmware_record PROPERTIES FIXTURES_SETUP bioquad_fw_inputs TIMEOUT 60)
-set_tests_properties(firmware_build PROPERTIES FIXTURES_SETUP bioquad_fw_build TIMEOUT 300)
+set_tests_properties(firmware_build PROPERTIES FIXTURES_SETUP bioquad_fw_build TIMEOUT 300 COST 34)
 set_tests_properties(firmware_qemu_run PROPERTIES
                      FIXTURES_REQUIRED "bioquad_fw_inputs;bioquad_fw_build" FIXTURES_SETUP bioquad_fw_run TIMEOUT 120)
 set_tests_properties(firmware_compare PROPERTIES FIXTURES_REQUIRED "bioquad_fw_inputs;bioquad_fw_run" TIMEOUT 60)

@@ -149,3 +149,17 @@ endif()
 # No exception leaves a campaign's worker thread: its own executable, as it replaces operator new.
 bioquad_add_test(test_campaign_threads test_campaign_threads.cpp)
 target_link_libraries(test_campaign_threads PRIVATE bioquad_simcore)
+
+# ctest starts the tests of highest COST first (a fresh clone has no timing record of its own): the
+# longest, weighted by their seconds on the 2-core machine (under the asan preset where they run there),
+# no longer end a run alone.
+set_tests_properties(sim_campaign_cli PROPERTIES COST 90)
+set_tests_properties(campaign_limits PROPERTIES COST 40)
+set_tests_properties(sim_cli_hostile PROPERTIES COST 30)
+set_tests_properties(campaign_slice_run PROPERTIES COST 28)
+set_tests_properties(sim_hostile_harness PROPERTIES COST 11)
+set_tests_properties(sim_scenarios PROPERTIES COST 10)
+set_tests_properties(plot_script PROPERTIES COST 30)
+if(TEST fuzz_scenario)
+  set_tests_properties(fuzz_scenario PROPERTIES COST 74)
+endif()
