@@ -77,6 +77,73 @@ template <typename Scalar> struct PositionOutput {
   bool integral_limited = false;  ///< the loop's own integral is at its bound (px4's vertical velocity integral)
 };
 
+namespace detail {
+
+/// The `exact` tilt map of acceleration_to_attitude() below: the thrust direction f = (bx, by, f_z) in the yaw
+/// frame inverted without the small-angle approximation, the tilt clamped to max_tilt_rad.
+template <typename Scalar>
+void exact_tilt(const PositionDerived<Scalar>& derived, const VehicleParams<Scalar>& model, Scalar bx, Scalar by,
+                Scalar f_z, AttitudeTarget<Scalar>& t) noexcept {
+  // float and double: the branches as written (the firmware's code); lanes (lane.hpp): selects
+  constexpr bool plain = std::is_floating_point_v<Scalar>;
+  const Scalar horiz = elementary::sqrt(bx * bx + by * by), horiz_max = f_z * derived.tan_max_tilt;
+  if constexpr (plain) {
+    if (horiz > horiz_max) {
+      bx *= horiz_max / horiz;
+      by *= horiz_max / horiz;
+      t.tilt_limited = true;
+    }
+  } else {
+    const Mask<Scalar> over = horiz > horiz_max;
+    assign_if(over, bx, bx * (horiz_max / horiz));
+    assign_if(over, by, by * (horiz_max / horiz));
+    t.tilt_limited = over;
+  }
+  const Scalar theta = elementary::chosen::atan2(bx, f_z);
+  t.euler_c.y() = theta;
+  // cos(atan2(bx, f_z)) = f_z / |(bx, f_z)|: the same value as cos(theta) up to rounding, without a cos;
+  // double with the C library's functions keeps cos(theta) (elementary::use_own, paper-notes C19)
+  Scalar cos_theta;
+  if constexpr (sizeof(Scalar) <= 4 || elementary::use_own<Scalar>) {
+    const Scalar r_xz = elementary::sqrt(bx * bx + f_z * f_z);
+    if constexpr (plain) {
+      cos_theta = r_xz > Scalar(0) ? f_z / r_xz : Scalar(1);
+    } else {
+      cos_theta = select(r_xz > Scalar(0), f_z / r_xz, Scalar(1));
+    }
+  } else {
+    using std::cos;
+    cos_theta = cos(theta);
+  }
+  t.euler_c.x() = elementary::chosen::atan2(-by * cos_theta, f_z);
+  t.thrust_N = model.mass_kg * elementary::sqrt(bx * bx + by * by + f_z * f_z);
+}
+
+/// [P] Eq. (11), the small-angle map of acceleration_to_attitude() below: u_v1 = theta_c = a_x / g,
+/// u_v2 = phi_c = -a_y / g, T_K = k_t u_v3 = m (a_z + g), each angle clamped to max_tilt_rad.
+template <typename Scalar>
+void small_angle_tilt(const PositionParams<Scalar>& prm, const VehicleParams<Scalar>& model, Scalar bx, Scalar by,
+                      Scalar f_z, AttitudeTarget<Scalar>& t) noexcept {
+  const Scalar g = model.gravity_mps2;
+  Scalar theta = bx / g, phi = -by / g;
+  const Scalar lim = prm.max_tilt_rad;
+  if constexpr (std::is_floating_point_v<Scalar>) {
+    t.tilt_limited = std::abs(theta) > lim || std::abs(phi) > lim;
+    theta = theta > lim ? lim : (theta < -lim ? -lim : theta);
+    phi = phi > lim ? lim : (phi < -lim ? -lim : phi);
+  } else {
+    t.tilt_limited = abs(theta) > lim || abs(phi) > lim;
+    theta = select(theta > lim, lim, select(theta < -lim, -lim, theta));
+    phi = select(phi > lim, lim, select(phi < -lim, -lim, phi));
+  }
+  t.euler_c.y() = theta;
+  t.euler_c.x() = phi;
+  const Scalar u_v3 = model.mass_kg / prm.k_t * f_z;
+  t.thrust_N = prm.k_t * u_v3;
+}
+
+}  // namespace detail
+
 /// [P] Eq. (5)/(10)-(11): u_V = G_V^-1 [a_c + G], G_V = diag(g, -g, k_t/m). x is driven by pitch and y by
 /// minus roll (paper-notes E7: [P]'s text swaps u_v1 and u_v2). DEVIATION: the horizontal command is first
 /// rotated into the yaw frame (needed for psi != 0), and `exact` inverts the thrust direction without the
@@ -85,70 +152,22 @@ template <typename Scalar>
 AttitudeTarget<Scalar> acceleration_to_attitude(const PositionParams<Scalar>& prm, const PositionDerived<Scalar>& derived,
                                                 const VehicleParams<Scalar>& model, const Vec3<Scalar>& a_c_W,
                                                 Scalar psi_c) noexcept {
-  const Scalar g = model.gravity_mps2;
-  Vec3<Scalar> f = a_c_W + Vec3<Scalar>(0, 0, g);  // specific thrust the rotors must supply [m/s^2]
-  AttitudeTarget<Scalar> t;
-  // float and double: the branches as written (the firmware's code); lanes (lane.hpp): selects
-  constexpr bool plain = std::is_floating_point_v<Scalar>;
-  if constexpr (plain) {
+  Vec3<Scalar> f = a_c_W + Vec3<Scalar>(0, 0, model.gravity_mps2);  // specific thrust the rotors must supply [m/s^2]
+  // float and double: the branch as written (the firmware's code); lanes (lane.hpp): a select
+  if constexpr (std::is_floating_point_v<Scalar>) {
     if (f.z() < prm.min_vertical_accel_mps2) f.z() = prm.min_vertical_accel_mps2;
   } else {
     assign_if(f.z() < prm.min_vertical_accel_mps2, f.z(), prm.min_vertical_accel_mps2);
   }
   const SinCos<Scalar> psi = elementary::chosen::sincos(psi_c);
-  const Scalar cp = psi.cos, sp = psi.sin;
-  Scalar bx = cp * f.x() + sp * f.y();   // horizontal command in the yaw frame
-  Scalar by = -sp * f.x() + cp * f.y();
+  const Scalar bx = psi.cos * f.x() + psi.sin * f.y();  // horizontal command in the yaw frame
+  const Scalar by = -psi.sin * f.x() + psi.cos * f.y();
+  AttitudeTarget<Scalar> t;
   t.euler_c.z() = psi_c;
   if (prm.mapping == TiltMapping::exact) {
-    const Scalar horiz = elementary::sqrt(bx * bx + by * by), horiz_max = f.z() * derived.tan_max_tilt;
-    if constexpr (plain) {
-      if (horiz > horiz_max) {
-        bx *= horiz_max / horiz;
-        by *= horiz_max / horiz;
-        t.tilt_limited = true;
-      }
-    } else {
-      const Mask<Scalar> over = horiz > horiz_max;
-      assign_if(over, bx, bx * (horiz_max / horiz));
-      assign_if(over, by, by * (horiz_max / horiz));
-      t.tilt_limited = over;
-    }
-    const Scalar theta = elementary::chosen::atan2(bx, f.z());
-    t.euler_c.y() = theta;
-    // cos(atan2(bx, f_z)) = f_z / |(bx, f_z)|: the same value as cos(theta) up to rounding, without a cos;
-    // double with the C library's functions keeps cos(theta) (elementary::use_own, paper-notes C19)
-    Scalar cos_theta;
-    if constexpr (sizeof(Scalar) <= 4 || elementary::use_own<Scalar>) {
-      const Scalar r_xz = elementary::sqrt(bx * bx + f.z() * f.z());
-      if constexpr (plain) {
-        cos_theta = r_xz > Scalar(0) ? f.z() / r_xz : Scalar(1);
-      } else {
-        cos_theta = select(r_xz > Scalar(0), f.z() / r_xz, Scalar(1));
-      }
-    } else {
-      using std::cos;
-      cos_theta = cos(theta);
-    }
-    t.euler_c.x() = elementary::chosen::atan2(-by * cos_theta, f.z());
-    t.thrust_N = model.mass_kg * elementary::sqrt(bx * bx + by * by + f.z() * f.z());
+    detail::exact_tilt(derived, model, bx, by, f.z(), t);
   } else {
-    // [P] Eq. (11): u_v1 = theta_c = a_x / g, u_v2 = phi_c = -a_y / g, T_K = k_t u_v3 = m (a_z + g)
-    Scalar theta = bx / g, phi = -by / g;
-    const Scalar lim = prm.max_tilt_rad;
-    if constexpr (plain) {
-      t.tilt_limited = std::abs(theta) > lim || std::abs(phi) > lim;
-      theta = theta > lim ? lim : (theta < -lim ? -lim : theta);
-      phi = phi > lim ? lim : (phi < -lim ? -lim : phi);
-    } else {
-      t.tilt_limited = abs(theta) > lim || abs(phi) > lim;
-      theta = select(theta > lim, lim, select(theta < -lim, -lim, theta));
-      phi = select(phi > lim, lim, select(phi < -lim, -lim, phi));
-    }
-    t.euler_c.y() = theta;
-    t.euler_c.x() = phi;
-    const Scalar u_v3 = model.mass_kg / prm.k_t * f.z();
-    t.thrust_N = prm.k_t * u_v3;
+    detail::small_angle_tilt(prm, model, bx, by, f.z(), t);
   }
   return t;
 }
