@@ -3,6 +3,7 @@
 //   bioquad_campaign FILE.toml --out runs.csv [--threads N] [--shard K/M] [--resume] [--trajectories ...]
 //   bioquad_campaign FILE.toml --rerun FLIGHT --controller NAME      (prints the bioquad_sim command)
 //   bioquad_campaign merge --out all.csv SHARD.csv...
+#include <bioquad/sim/batch.hpp>
 #include <bioquad/sim/campaign.hpp>
 #include <bioquad/sim/escape.hpp>
 #include <bioquad/sim/external_controller.hpp>
@@ -119,7 +120,7 @@ int merge_main(int argc, char** argv) {
 }
 
 struct Options {
-  std::string file, out, shard = "1/1", trajectories, trajectory_dir, controller, scenario_out;
+  std::string file, out, shard = "1/1", trajectories, trajectory_dir, controller, scenario_out, engine = "scalar";
   int threads = 0;
   long long rerun = -1;
   bool resume = false, quiet = false;
@@ -133,6 +134,10 @@ void define(CLI::App& app, Options& o) {
   o.out_opt = app.add_option("--out", o.out, "Rows file (CSV, one row per flight and controller); must not exist unless --resume");
   app.add_option("--threads", o.threads, "Worker threads (default: the machine's cores)")->check(CLI::Range(1, 1024));
   app.add_option("--shard", o.shard, "Fly shard K of M (1-based), e.g. --shard 3/8")->capture_default_str();
+  app.add_option("--engine", o.engine,
+                 "scalar: every flight on the single-drone simulator; batch: the flights the batched engine "
+                 "accepts in lane groups, the others on the simulator (docs/campaign.md, Engines)")
+      ->capture_default_str();
   app.add_flag("--resume", o.resume, "Finish an interrupted --out file: keep its rows, fly the missing ones");
   app.add_option("--trajectories", o.trajectories, "Trajectory CSVs: none, failed or all (default: the file's)")
       ->check(CLI::IsMember({"none", "failed", "all"}));
@@ -177,6 +182,12 @@ int run_main(const Options& o, const Campaign& c, long long k, long long m) {
   const std::string shard_text = std::to_string(k) + "/" + std::to_string(m);
   CampaignRun run;
   shard_range(c.flights, k, m, run.first, run.last);
+  if (o.engine == "batch") {
+    if (const std::optional<std::string> why = batch_campaign_unsupported(c))
+      return usage_error("--engine batch: the batched engine flies no flight of this campaign (" + *why + ")");
+    run.engine = Engine::batch;
+    run.group = fly_campaign_group;
+  }
   run.trajectories = c.trajectories;
   for (Trajectories t : {Trajectories::none, Trajectories::failed, Trajectories::all})
     if (o.trajectories == trajectories_name(t)) run.trajectories = t;
@@ -190,7 +201,7 @@ int run_main(const Options& o, const Campaign& c, long long k, long long m) {
   for (const CampaignController& k : c.controllers) scope.controllers.push_back(k.name);
   std::optional<RowsWriter> rows;
   if (std::optional<std::string> problem = check_campaign_outputs(o.file, c, run, o.out, made_dir)) error = *problem;
-  else rows = RowsWriter::open(o.out, row_header(c, shard_text), o.resume, scope, done, error, io);
+  else rows = RowsWriter::open(o.out, row_header(c, shard_text, run.engine), o.resume, scope, done, error, io);
   if (!rows) {
     if (made_dir) ::rmdir(run.trajectory_dir.c_str());
     return program.error(io ? exit_io : exit_usage, error);
@@ -223,6 +234,8 @@ int campaign_main(int argc, char** argv) {
   define(app, o);
   if (auto status = parse(app, argc, argv)) return *status;
   long long k = 1, m = 1;
+  if (o.engine != "scalar" && o.engine != "batch")
+    return usage_error("--engine: '" + o.engine + "' is not an engine (scalar or batch)");
   if (!parse_shard(o.shard, k, m)) return usage_error("--shard: '" + o.shard + "' is not K/M with whole numbers 1 <= K <= M");
   if (o.rerun_opt->count() > 0 && o.out_opt->count() > 0)
     return usage_error("--rerun cannot be combined with --out (it only prints, then exits)");

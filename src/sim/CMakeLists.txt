@@ -118,7 +118,7 @@ target_link_libraries(bioquad_simcore
 
 # The batched engine (bioquad/sim/batch.hpp, docs/batch.md): lanes of drones, with the lane options
 # (bioquad_lane_options: AVX2, no contraction) on its own sources only.
-add_library(bioquad_batch STATIC batch/batch.cpp)
+add_library(bioquad_batch STATIC batch/batch.cpp batch/batch_campaign.cpp)
 target_link_libraries(bioquad_batch PUBLIC bioquad_simcore PRIVATE bioquad_warnings Threads::Threads)
 bioquad_lane_options(bioquad_batch)
 # Its throughput, for scripts/bench_batch.sh (not installed, not in ctest).

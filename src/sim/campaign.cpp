@@ -19,6 +19,7 @@
 #include <exception>
 #include <mutex>
 #include <new>
+#include <stdexcept>
 #include <thread>
 
 namespace bioquad::sim {
@@ -193,6 +194,14 @@ const char* apply_name(Apply a) noexcept {
   return "unknown";
 }
 
+const char* engine_name(Engine e) noexcept {
+  switch (e) {
+    case Engine::scalar: return "scalar";
+    case Engine::batch: return "batch";
+  }
+  return "unknown";
+}
+
 const char* trajectories_name(Trajectories t) noexcept {
   switch (t) {
     case Trajectories::none: return "none";
@@ -311,7 +320,7 @@ std::string rerun_command(const Campaign& c, const FlightSample& f, std::size_t 
   return cmd;
 }
 
-std::vector<std::string> row_columns(const Campaign& c) {
+std::vector<std::string> row_columns(const Campaign& c, Engine engine) {
   std::vector<std::string> cols = {"flight", "controller"};
   for (const Variation& v : c.vary)
     for (std::size_t e = 0; e < v.elements; ++e) cols.push_back(element_name(v, e));
@@ -319,18 +328,20 @@ std::vector<std::string> row_columns(const Campaign& c) {
   for (const DerivedSeed& d : derived_seeds)
     if (derives(c, d)) cols.emplace_back(d.column);
   for (const char* k : {"status", "pass", "fault_cause", "fault_t_s", "t_end_s", "samples"}) cols.emplace_back(k);
+  if (engine == Engine::batch) cols.emplace_back("engine");
   for (const MetricField& m : summary_metrics()) cols.emplace_back(m.key);
   cols.emplace_back("reason");
   return cols;
 }
 
-std::string row_header(const Campaign& c, const std::string& shard) {
+std::string row_header(const Campaign& c, const std::string& shard, Engine engine) {
   std::string h = std::string("# bioquad_campaign=") + BIOQUAD_VERSION_STRING + "\n# campaign=" + metadata_value(c.name) +
                   "\n# fingerprint=" + c.fingerprint + "\n# flights=" + std::to_string(c.flights) +
                   "\n# controllers=";
   for (std::size_t i = 0; i < c.controllers.size(); ++i) h += (i ? " " : "") + c.controllers[i].name;
   h += "\n# shard=" + shard + "\n";
-  const std::vector<std::string> cols = row_columns(c);
+  if (engine == Engine::batch) h += "# engine=batch\n";
+  const std::vector<std::string> cols = row_columns(c, engine);
   for (std::size_t i = 0; i < cols.size(); ++i) h += (i ? "," : "") + cols[i];
   return h + "\n";
 }
@@ -338,7 +349,8 @@ std::string row_header(const Campaign& c, const std::string& shard) {
 namespace {
 
 /// fault_t_s: written for a fault only; t_end_s: for a flight that ran.
-void format_row(const Campaign& c, const FlightSample& f, double fault_t_s, double t_end_s, FlightRow& r) {
+void format_row(const Campaign& c, const FlightSample& f, double fault_t_s, double t_end_s, Engine columns,
+                FlightRow& r) {
   std::string& o = r.csv;
   o = std::to_string(r.flight) + "," + c.controllers[r.controller].name;
   for (double x : f.values) o += "," + number(x);
@@ -353,6 +365,7 @@ void format_row(const Campaign& c, const FlightSample& f, double fault_t_s, doub
   o += ",";
   if (ran) o += number(t_end_s);
   o += "," + std::to_string(ran ? r.samples : 0);
+  if (columns == Engine::batch) o += std::string(",") + (ran ? engine_name(r.engine) : "");
   for (const MetricField& m : summary_metrics()) {
     o += ",";
     if (const std::optional<double> v = m.of(r.metrics); ran && v) o += number(*v);
@@ -362,43 +375,50 @@ void format_row(const Campaign& c, const FlightSample& f, double fault_t_s, doub
 
 }  // namespace
 
-FlightRow fly_flight(const Campaign& c, const FlightSample& f, std::size_t ci, SampleObserver* extra) {
+FlightRow flight_row(const Campaign& c, const FlightSample& f, std::size_t ci, const RunResult& result,
+                     const Metrics& metrics, Engine flown, Engine columns) {
   FlightRow r;
   r.flight = f.flight;
   r.controller = ci;
+  r.engine = flown;
+  r.result = result;
+  r.metrics = metrics;
+  r.samples = r.metrics.samples;
+  r.status = status_name(result.status);
+  r.cause = result.cause;
+  r.reason = result.fault;
+  r.pass = result.status == RunStatus::complete;
+  for (const PassCriterion& p : c.pass) {
+    std::optional<double> v;
+    for (const MetricField& m : summary_metrics())
+      if (p.metric == m.key) v = m.of(r.metrics);
+    if (!v || (p.max && !(*v <= *p.max)) || (p.min && !(*v >= *p.min))) r.pass = false;
+  }
+  format_row(c, f, result.fault_t_s, result.t_end_s, columns, r);
+  return r;
+}
+
+FlightRow fly_flight(const Campaign& c, const FlightSample& f, std::size_t ci, SampleObserver* extra, Engine columns) {
   std::string why;
   const std::optional<Scenario> s = flight_scenario(c, f, ci, why);
-  double fault_t_s = 0, t_end_s = 0;
   if (!s) {
+    FlightRow r;
+    r.flight = f.flight;
+    r.controller = ci;
     r.status = "invalid";
     r.reason = why;
-  } else {
-    MetricsAccumulator metrics(metrics_config(*s));
-    ObserverList observers;
-    if (extra != nullptr) {
-      observers.add(metrics);
-      observers.add(*extra);
-    }
-    // The metrics alone are given every sample directly, without the list's loop and second call.
-    r.result = Simulator(*s).run(extra != nullptr ? static_cast<SampleObserver&>(observers) : metrics);
-    const RunResult& result = r.result;
-    r.metrics = metrics.result();
-    r.samples = r.metrics.samples;
-    r.status = status_name(result.status);
-    r.cause = result.cause;
-    r.reason = result.fault;
-    fault_t_s = result.fault_t_s;
-    t_end_s = result.t_end_s;
-    r.pass = result.status == RunStatus::complete;
-    for (const PassCriterion& p : c.pass) {
-      std::optional<double> v;
-      for (const MetricField& m : summary_metrics())
-        if (p.metric == m.key) v = m.of(r.metrics);
-      if (!v || (p.max && !(*v <= *p.max)) || (p.min && !(*v >= *p.min))) r.pass = false;
-    }
+    format_row(c, f, 0, 0, columns, r);
+    return r;
   }
-  format_row(c, f, fault_t_s, t_end_s, r);
-  return r;
+  MetricsAccumulator metrics(metrics_config(*s));
+  ObserverList observers;
+  if (extra != nullptr) {
+    observers.add(metrics);
+    observers.add(*extra);
+  }
+  // The metrics alone are given every sample directly, without the list's loop and second call.
+  const RunResult result = Simulator(*s).run(extra != nullptr ? static_cast<SampleObserver&>(observers) : metrics);
+  return flight_row(c, f, ci, result, metrics.result(), Engine::scalar, columns);
 }
 
 bool shard_range(long long flights, long long k, long long m, long long& first, long long& last) noexcept {
@@ -422,16 +442,16 @@ namespace {
 FlightRow fly_with_trajectory(const Campaign& c, const FlightSample& f, std::size_t ci, const CampaignRun& run) {
   std::string why, error;
   const std::optional<Scenario> s = flight_scenario(c, f, ci, why);
-  if (!s) return fly_flight(c, f, ci);
+  if (!s) return fly_flight(c, f, ci, nullptr, run.engine);
   const std::string path = trajectory_path(c, run.trajectory_dir, f.flight, ci);
   std::optional<OutputFile> file = OutputFile::create(path, error);
   if (!file) {
     if (run.on_trajectory_error) run.on_trajectory_error(error);
-    return fly_flight(c, f, ci);
+    return fly_flight(c, f, ci, nullptr, run.engine);
   }
   BufferedWriter out(file->fd());
   CsvWriter csv(out, *s);
-  FlightRow row = fly_flight(c, f, ci, &csv);
+  FlightRow row = fly_flight(c, f, ci, &csv, run.engine);
   if (!csv.finish(row.result)) error = "cannot write '" + path + "': " + std::strerror(out.error());
   if (error.empty()) file->commit(error);
   if (!error.empty() && run.on_trajectory_error) run.on_trajectory_error(error);
@@ -440,30 +460,24 @@ FlightRow fly_with_trajectory(const Campaign& c, const FlightSample& f, std::siz
 
 }  // namespace
 
-namespace {
-
-/// The row of a flight that could not be flown for `why` (out of memory): invalid, as a flight whose
-/// sampled values are out of range is.
-FlightRow invalid_row(const Campaign& c, long long flight, std::size_t ci, const std::string& why) {
+FlightRow invalid_row(const Campaign& c, long long flight, std::size_t ci, const std::string& why, Engine columns) {
   FlightRow r;
   r.flight = flight;
   r.controller = ci;
   r.status = "invalid";
   r.reason = why;
-  format_row(c, sample_flight(c, flight), 0, 0, r);
+  format_row(c, sample_flight(c, flight), 0, 0, columns, r);
   return r;
 }
 
-/// Flight `flight` with controller ci as the run asks (with its trajectory, if any). Out of memory in the
-/// flight makes it an invalid row; in the second flight that writes a failed flight's trajectory, a
-/// trajectory error.
-FlightRow fly_item(const Campaign& c, long long flight, std::size_t ci, const CampaignRun& run) {
+FlightRow fly_campaign_flight(const Campaign& c, long long flight, std::size_t ci, const CampaignRun& run) {
   FlightRow row;
   try {
     const FlightSample f = sample_flight(c, flight);
-    row = run.trajectories == Trajectories::all ? fly_with_trajectory(c, f, ci, run) : fly_flight(c, f, ci);
+    row = run.trajectories == Trajectories::all ? fly_with_trajectory(c, f, ci, run)
+                                                : fly_flight(c, f, ci, nullptr, run.engine);
   } catch (const std::bad_alloc&) {
-    return invalid_row(c, flight, ci, "out of memory");
+    return invalid_row(c, flight, ci, "out of memory", run.engine);
   }
   if (run.trajectories == Trajectories::failed && !row.pass && row.status != "invalid") {
     try {
@@ -477,8 +491,6 @@ FlightRow fly_item(const Campaign& c, long long flight, std::size_t ci, const Ca
   return row;
 }
 
-}  // namespace
-
 std::vector<std::string> trajectory_paths(const Campaign& c, const CampaignRun& run) {
   std::vector<std::string> paths;
   if (run.trajectories == Trajectories::none) return paths;
@@ -490,7 +502,6 @@ std::vector<std::string> trajectory_paths(const Campaign& c, const CampaignRun& 
 
 long long run_campaign(const Campaign& c, const CampaignRun& run) {
   const std::size_t nc = c.controllers.size();
-  const long long items = std::max(0LL, run.last - run.first) * (long long)nc;
   // Each flight's controllers are taken costliest first (the highest control rate: the most samples), so
   // the threads end their shard together instead of one finishing a 5 kHz flight alone. The order only
   // decides when a row is flown, never what is in it.
@@ -499,6 +510,12 @@ long long run_campaign(const Campaign& c, const CampaignRun& run) {
   std::stable_sort(order.begin(), order.end(), [&c](std::size_t a, std::size_t b) {
     return c.controllers[a].control_rate_hz > c.controllers[b].control_rate_hz;
   });
+  if (run.engine == Engine::batch && run.group == nullptr)
+    throw std::invalid_argument("run_campaign: Engine::batch needs CampaignRun::group (bioquad/sim/batch.hpp)");
+  // The batched engine: an item is a group of up to `per` consecutive flights of one controller.
+  const long long per = run.engine == Engine::batch ? std::max(1, run.group_flights) : 1;
+  const long long blocks = (std::max(0LL, run.last - run.first) + per - 1) / per;
+  const long long units = blocks * (long long)nc;
   std::atomic<long long> next{0};
   std::atomic<long long> delivered{0};
   std::atomic<bool> failed{false};
@@ -509,14 +526,35 @@ long long run_campaign(const Campaign& c, const CampaignRun& run) {
       for (;;) {
         if ((run.stop != nullptr && run.stop->load()) || failed.load()) return;
         const long long n = next.fetch_add(1);
-        if (n >= items) return;
-        const long long flight = run.first + n / (long long)nc;
+        if (n >= units) return;
         const std::size_t ci = order[std::size_t(n % (long long)nc)];
-        if (run.done && run.done(flight, ci)) continue;
-        const FlightRow row = fly_item(c, flight, ci, run);
+        if (per == 1) {
+          const long long flight = run.first + n / (long long)nc;
+          if (run.done && run.done(flight, ci)) continue;
+          const FlightRow row = fly_campaign_flight(c, flight, ci, run);
+          std::lock_guard<std::mutex> guard(lock);
+          if (run.on_row) run.on_row(row);
+          ++delivered;
+          continue;
+        }
+        const long long begin = run.first + n / (long long)nc * per, end = std::min(run.last, begin + per);
+        std::vector<FlightRow> rows;
+        try {
+          std::vector<FlightSample> flights;
+          for (long long flight = begin; flight < end; ++flight)
+            if (!run.done || !run.done(flight, ci)) flights.push_back(sample_flight(c, flight));
+          if (flights.empty()) continue;
+          run.group(c, ci, flights, run, rows);
+        } catch (const std::bad_alloc&) {
+          rows.clear();
+          for (long long flight = begin; flight < end; ++flight)
+            if (!run.done || !run.done(flight, ci)) rows.push_back(invalid_row(c, flight, ci, "out of memory", run.engine));
+        }
         std::lock_guard<std::mutex> guard(lock);
-        if (run.on_row) run.on_row(row);
-        ++delivered;
+        for (const FlightRow& row : rows) {
+          if (run.on_row) run.on_row(row);
+          ++delivered;
+        }
       }
     } catch (...) {
       std::lock_guard<std::mutex> guard(lock);

@@ -180,6 +180,12 @@ std::optional<RowsWriter> RowsWriter::open(const std::string& path, const std::s
   const RowsFile expected = split_rows(header);
   // A file killed while its header was written is a prefix of the header: written again.
   const bool header_only = header.compare(0, text->size(), *text) == 0;
+  if (!header_only && f.meta_value("fingerprint") == expected.meta_value("fingerprint") &&
+      f.meta_value("engine") != expected.meta_value("engine")) {
+    const std::string engine = f.meta_value("engine").empty() ? "scalar" : f.meta_value("engine");
+    error = "--resume: '" + path + "' was flown by the " + engine + " engine: resume it with --engine " + engine;
+    return std::nullopt;
+  }
   if (!header_only && f.meta == expected.meta && f.header != expected.header) {
     error = "--resume: '" + path + "': its column line is not this campaign's, with the same metadata (a damaged file)";
     return std::nullopt;
@@ -287,7 +293,9 @@ std::optional<std::string> merge_rows(const std::vector<std::pair<std::string, s
   std::string out = "# bioquad_campaign=" + first.meta_value("bioquad_campaign") + "\n# campaign=" +
                     first.meta_value("campaign") + "\n# fingerprint=" + first.meta_value("fingerprint") +
                     "\n# flights=" + std::to_string(scope.last) + "\n# controllers=" + text::join(scope.controllers, " ") +
-                    "\n# shard=merged\n" + first.header + "\n";
+                    "\n# shard=merged\n" +
+                    (first.meta_value("engine").empty() ? "" : "# engine=" + first.meta_value("engine") + "\n") +
+                    first.header + "\n";
   for (const std::string* row : sorted) out += *row + "\n";
   return out;
 }

@@ -35,6 +35,10 @@ add_test(NAME schema_doc_current COMMAND bioquad_schema_doc --check ${PROJECT_SO
 add_test(NAME sim_campaign_cli
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_campaign_cli.py $<TARGET_FILE:bioquad_campaign>
                  $<TARGET_FILE:bioquad_sim> ${PROJECT_SOURCE_DIR})
+# Campaigns on the batched engine: the same rows for any threads, shards and --resume, equal to the scalar
+# engine's to docs/batch.md's bound, fallback, trajectories, bad input (docs/campaign.md, "Engines").
+add_test(NAME sim_campaign_batch_cli
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_campaign_batch_cli.py $<TARGET_FILE:bioquad_campaign>)
 # A quick slice of the committed robustness campaign (docs/campaign.md): shard 1 of 500 (2 flights with
 # every controller), then its report.
 set(campaign_dir ${CMAKE_CURRENT_BINARY_DIR}/campaign)

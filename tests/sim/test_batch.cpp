@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <bioquad/sim/batch.hpp>
+#include <bioquad/sim/summary.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -71,24 +72,20 @@ TEST(Batch, EveryDronesMetricsAreTheSingleDroneSimulatorsOnConvergingFlights) {
   for (std::size_t i = 0; i < flights.size(); ++i) {
     const Single want = single(flights[i]);
     const BatchRun& got = runs[i];
-    // THEN the status, the samples and every metric the engine accumulates agree to 1e-9 relative (the
-    // lanes round differently: bioquad's own sin/cos/atan2 against the C library's, the longest phi1
-    // series, Eigen's summation order in the mixer)
+    // THEN the status, the samples and every summary metric agree to 1e-9 relative (the lanes round
+    // differently: bioquad's own sin/cos/atan2 against the C library's, the longest phi1 series, Eigen's
+    // summation order in the mixer)
     ASSERT_EQ(got.result.status, RunStatus::complete) << got.result.fault;
     ASSERT_EQ(want.result.status, RunStatus::complete);
     EXPECT_EQ(got.metrics.samples, want.metrics.samples);
     EXPECT_EQ(got.result.t_end_s, want.result.t_end_s);
     EXPECT_EQ(got.metrics.duration_s, want.metrics.duration_s);
-    const double pairs[][2] = {
-        {got.metrics.rms_position_error_m, want.metrics.rms_position_error_m},
-        {got.metrics.max_position_error_m, want.metrics.max_position_error_m},
-        {got.metrics.torque_effort_N2m2s, want.metrics.torque_effort_N2m2s},
-        {got.metrics.thrust_effort_N2s, want.metrics.thrust_effort_N2s},
-        {got.metrics.mean_rotor_power_W, want.metrics.mean_rotor_power_W},
-    };
-    for (const auto& p : pairs) {
-      EXPECT_LE(relative(p[0], p[1]), 1e-9) << "flight " << i << ": " << p[0] << " against " << p[1];
-      worst = std::max(worst, relative(p[0], p[1]));
+    for (const MetricField& m : summary_metrics()) {
+      const std::optional<double> a = m.of(got.metrics), b = m.of(want.metrics);
+      ASSERT_EQ(a.has_value(), b.has_value()) << "flight " << i << ": " << m.key;
+      if (!a) continue;
+      EXPECT_LE(relative(*a, *b), 1e-9) << "flight " << i << ": " << m.key << " " << *a << " against " << *b;
+      worst = std::max(worst, relative(*a, *b));
     }
   }
   std::printf("largest relative difference of a metric: %.3g\n", worst);
@@ -197,8 +194,8 @@ TEST(Batch, AFaultedDroneIsStoppedAndReportedAndTheOthersFlyAsWithoutIt) {
 TEST(Batch, ADronesResultDependsNeitherOnItsLaneNeighboursNorOnTheThreads) {
   // GIVEN 9 flights, flown in order on one thread, on two threads, and flight 5 alone
   const std::vector<Scenario> flights = sweep(9, 99);
-  const std::vector<BatchRun> one = run_batch(flights, {1});
-  const std::vector<BatchRun> two = run_batch(flights, {2});
+  const std::vector<BatchRun> one = run_batch(flights, {1, {}});
+  const std::vector<BatchRun> two = run_batch(flights, {2, {}});
   const std::vector<BatchRun> alone = run_batch({flights[5]});
   // THEN every metric is the same, bit for bit
   for (std::size_t i = 0; i < flights.size(); ++i) {

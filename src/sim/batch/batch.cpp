@@ -104,55 +104,132 @@ PlantState<L> integrate(Method method, const VehicleParams<L>& v, const RotorAll
   return y;
 }
 
-/// Metrics, accumulated lane-wise as MetricsAccumulator does (the samples of a drone that stopped are
-/// left out by `live`).
+/// Every summary metric, accumulated lane-wise as MetricsAccumulator::on_sample does (metrics.cpp, the
+/// same operations in the same order: equal to it but for the rounding of the norms' sums), the samples
+/// of a drone that stopped left out by `live`. "None" of a time is -1 (a sample's t is never negative).
 struct LaneMetrics {
-  double transient_s = 20;
-  long long samples[W] = {};
-  double t_first[W] = {}, t_last[W] = {};
-  long long samples_after[W] = {};
-  L ssq = 0, max_e = 0, ssq_after = 0, max_after = 0;
+  MetricsConfig config;  ///< the scalars of the configuration (transient, radius, deadband, tolerance)
+  L rotor_min = 0, rotor_max = 0, drag_coeff = 0;  ///< per drone: metrics_config()'s
+  L samples = 0, samples_after = 0, t_first = 0, t_last = 0;
+  SumOfSquares ssq[W], ssq_after[W];
+  L max_e = 0, max_after = 0, first_within = -1, settled_within = -1;
+  L peak_v_c = 0, peak_v_c_error = 0, max_v_c_jump = 0, v_c_variation = 0;
+  Vec3<L> v_c_prev, tau_prev = Vec3<L>::Zero(), last_sign = Vec3<L>::Zero();
+  L min_cos_tilt = 1, torque_variation = 0, torque_reversals = 0;
   L torque_effort = 0, thrust_effort = 0, energy = 0;
+  L time_rotor_limits = 0, time_tilt_limit = 0, time_position_integral = 0, time_rate_integral = 0;
   L pending_torque_sq = 0, pending_thrust_sq = 0, pending_power = 0;
+  M pending_at_limit, pending_tilt_limited, pending_position_integral, pending_rate_integral;
 
-  void add(M live, double t, double dt, const L& e, const CascadeOutput<L>& u, const Vec4<L>& w, const L& drag_coeff) {
-    for (int i = 0; i < W; ++i)
-      if (live[i]) {
-        if (samples[i] == 0) t_first[i] = t;
-        t_last[i] = t;
-        // costs of the interval just flown (not at a drone's first sample)
-        if (samples[i] > 0) {
-          torque_effort.set(i, torque_effort[i] + pending_torque_sq[i] * dt);
-          thrust_effort.set(i, thrust_effort[i] + pending_thrust_sq[i] * dt);
-          energy.set(i, energy[i] + pending_power[i] * dt);
-        }
-        ++samples[i];
-        if (t >= transient_s) ++samples_after[i];
-      }
-    ssq = select(live, ssq + e * e, ssq);
-    max_e = select(live, max(max_e, e), max_e);
-    const M after = live && M(t >= transient_s);
-    ssq_after = select(after, ssq_after + e * e, ssq_after);
-    max_after = select(after, max(max_after, e), max_after);
-    const L torque_sq = u.command.tau_B.squaredNorm(), thrust_sq = u.command.thrust_N * u.command.thrust_N;
-    const L power = drag_coeff * w.array().cube().sum();
-    pending_torque_sq = select(live, torque_sq, pending_torque_sq);
-    pending_thrust_sq = select(live, thrust_sq, pending_thrust_sq);
-    pending_power = select(live, power, pending_power);
+  void set(int i, const MetricsConfig& c) {
+    config = c;
+    rotor_min.set(i, c.rotor_speed_min_radps);
+    rotor_max.set(i, c.rotor_speed_max_radps);
+    drag_coeff.set(i, c.drag_coeff);
+    set_lane(v_c_prev, i, c.v_initial_W);
   }
+
+  void add(M live, double t, double dt, const L& e, const ReferenceSample<L>& ref, const PlantState<L>& x,
+           const CascadeOutput<L>& u) {
+    const M first = live && samples == L(0), later = live && !(samples == L(0));
+    t_first = select(first, L(t), t_first);
+    t_last = select(live, L(t), t_last);
+    samples = select(live, samples + L(1), samples);
+    // position error
+    for (int i = 0; i < W; ++i)
+      if (live[i]) ssq[i].add(e[i]);
+    max_e = select(live, max(max_e, e), max_e);
+    if (t >= config.transient_s) {
+      for (int i = 0; i < W; ++i)
+        if (live[i]) ssq_after[i].add(e[i]);
+      samples_after = select(live, samples_after + L(1), samples_after);
+      max_after = select(live, max(max_after, e), max_after);
+    }
+    const M within = e <= L(config.settle_radius_m);
+    first_within = select(live && within && first_within < L(0), L(t), first_within);
+    settled_within = select(live, select(within, select(settled_within < L(0), L(t), settled_within), L(-1)),
+                            settled_within);
+    // velocity command and attitude
+    const Vec3<L>& v_c = u.position.v_c_W;
+    peak_v_c = select(live, max(peak_v_c, v_c.norm()), peak_v_c);
+    peak_v_c_error = select(live, max(peak_v_c_error, (v_c - ref.v_W).norm()), peak_v_c_error);
+    const Vec3<L> jump = v_c - v_c_prev;
+    max_v_c_jump = select(live, max(max_v_c_jump, jump.norm()), max_v_c_jump);
+    v_c_variation = select(later, v_c_variation + jump.cwiseAbs().sum(), v_c_variation);
+    for (int a = 0; a < 3; ++a) v_c_prev[a] = select(live, v_c[a], v_c_prev[a]);
+    // tilt: metrics.cpp's tilt_above_minimum() lane-wise, the cosines only in the lanes it leaves
+    const L phi2 = x.euler.x() * x.euler.x(), theta2 = x.euler.y() * x.euler.y();
+    const M above = phi2 <= L(2) && theta2 <= L(2) &&
+                    (L(1) - phi2 / L(2)) * (L(1) - theta2 / L(2)) - L(1e-12) > min_cos_tilt;
+    if (any(live && !above))
+      for (int i = 0; i < W; ++i)
+        if (live[i] && !above[i]) {
+          const double cos_tilt = std::cos(x.euler.x()[i]) * std::cos(x.euler.y()[i]);
+          min_cos_tilt.set(i, std::min(min_cos_tilt[i], std::clamp(cos_tilt, -1.0, 1.0)));
+        }
+    // torque chattering: increments between consecutive samples
+    const Vec3<L>& tau = u.command.tau_B;
+    const Vec3<L> d = tau - tau_prev;
+    torque_variation = select(later, torque_variation + d.cwiseAbs().sum(), torque_variation);
+    for (int a = 0; a < 3; ++a) {
+      const M counted = later && !(abs(d[a]) <= L(config.torque_deadband_Nm));
+      const L sign = select(d[a] > L(0), L(1), L(-1));
+      torque_reversals = select(counted && sign == -last_sign[a], torque_reversals + L(1), torque_reversals);
+      last_sign[a] = select(counted, sign, last_sign[a]);
+      tau_prev[a] = select(live, tau[a], tau_prev[a]);
+    }
+    // costs of the commands held over the interval just flown
+    const L h(dt);
+    torque_effort = select(later, torque_effort + pending_torque_sq * h, torque_effort);
+    thrust_effort = select(later, thrust_effort + pending_thrust_sq * h, thrust_effort);
+    energy = select(later, energy + pending_power * h, energy);
+    time_rotor_limits = select(later && pending_at_limit, time_rotor_limits + h, time_rotor_limits);
+    time_tilt_limit = select(later && pending_tilt_limited, time_tilt_limit + h, time_tilt_limit);
+    time_position_integral = select(later && pending_position_integral, time_position_integral + h, time_position_integral);
+    time_rate_integral = select(later && pending_rate_integral, time_rate_integral + h, time_rate_integral);
+    // this sample's cost rates (MetricsAccumulator::interval_cost)
+    const Vec4<L>& w = u.mixer.rotor_speed_radps;
+    pending_torque_sq = select(live, tau.squaredNorm(), pending_torque_sq);
+    pending_thrust_sq = select(live, u.command.thrust_N * u.command.thrust_N, pending_thrust_sq);
+    pending_power = select(live, drag_coeff * w.array().cube().sum(), pending_power);
+    const L tol(config.rotor_limit_tolerance_radps);
+    M at_limit = u.mixer.saturation.yaw || u.mixer.saturation.thrust || u.mixer.saturation.roll_pitch;
+    for (int j = 0; j < 4; ++j) at_limit = at_limit || w[j] <= rotor_min + tol || w[j] >= rotor_max - tol;
+    pending_at_limit = select(live, at_limit, pending_at_limit);
+    pending_tilt_limited = select(live, u.position.target.tilt_limited, pending_tilt_limited);
+    // [P]'s pairs: no bbi bound, and no integral of their own that is bounded
+    pending_position_integral = select(live, M(u.position.integral_limited), pending_position_integral);
+    pending_rate_integral = select(live, M(u.rate_integral_limited), pending_rate_integral);
+  }
+
   Metrics result(int i) const {
     Metrics m;
-    m.samples = samples[i];
+    m.samples = (long long)samples[i];
     m.duration_s = t_last[i] - t_first[i];
-    if (m.samples > 0) m.rms_position_error_m = std::sqrt(ssq[i] / double(m.samples));
+    if (m.samples > 0) m.rms_position_error_m = ssq[i].rms(m.samples);
     m.max_position_error_m = max_e[i];
     if (samples_after[i] > 0) {
-      m.rms_position_error_after_transient_m = std::sqrt(ssq_after[i] / double(samples_after[i]));
+      m.rms_position_error_after_transient_m = ssq_after[i].rms((long long)samples_after[i]);
       m.max_position_error_after_transient_m = max_after[i];
     }
+    if (first_within[i] >= 0) m.first_within_radius_s = first_within[i];
+    if (settled_within[i] >= 0) m.settled_within_radius_s = settled_within[i];
+    m.peak_velocity_command_mps = peak_v_c[i];
+    m.peak_velocity_command_error_mps = peak_v_c_error[i];
+    m.max_velocity_command_jump_mps = max_v_c_jump[i];
+    m.peak_tilt_rad = std::acos(min_cos_tilt[i]);
     m.torque_effort_N2m2s = torque_effort[i];
     m.thrust_effort_N2s = thrust_effort[i];
-    if (m.duration_s > 0) m.mean_rotor_power_W = energy[i] / m.duration_s;
+    m.time_at_rotor_limits_s = time_rotor_limits[i];
+    m.time_at_tilt_limit_s = time_tilt_limit[i];
+    m.time_at_position_integral_limit_s = time_position_integral[i];
+    m.time_at_rate_integral_limit_s = time_rate_integral[i];
+    if (m.duration_s > 0) {
+      m.torque_total_variation_Nmps = torque_variation[i] / m.duration_s;
+      m.velocity_command_total_variation_mps2 = v_c_variation[i] / m.duration_s;
+      m.torque_reversals_per_s = torque_reversals[i] / m.duration_s;
+      m.mean_rotor_power_W = energy[i] / m.duration_s;
+    }
     return m;
   }
 };
@@ -175,8 +252,47 @@ M inside_limits(const LaneLimits& l, const PlantState<L>& x, const L& e) {
   return x.p_W.z() >= l.z_min && x.p_W.z() <= l.z_max && phi * phi + theta * theta <= l.tilt_sq && e <= l.e_max;
 }
 
-/// One lane group's flights: drones[0..n) (n <= W; the last is repeated in the lanes beyond, not reported).
-template <PositionLaw Position, RateLaw Rate> void fly_group(const Scenario* const* drones, int n, BatchRun* const* out) {
+/// Drone i's output of a lane group's step, whole (what an observer's Sample holds).
+CascadeOutput<double> drone_output(const CascadeOutput<L>& u, int i) {
+  CascadeOutput<double> o;
+  const PositionOutput<L>& p = u.position;
+  o.position.e_P = get_lane(p.e_P, i);
+  o.position.v_c_W = get_lane(p.v_c_W, i);
+  o.position.e_V = get_lane(p.e_V, i);
+  o.position.a_c_W = get_lane(p.a_c_W, i);
+  o.position.E_P = get_lane(p.E_P, i);
+  o.position.E_V = get_lane(p.E_V, i);
+  o.position.target.euler_c = get_lane(p.target.euler_c, i);
+  o.position.target.thrust_N = p.target.thrust_N[i];
+  o.position.target.tilt_limited = p.target.tilt_limited[i];
+  o.position.integral_limited = p.integral_limited;
+  o.attitude_c_R = get_lane(u.attitude_c_R, i);
+  o.thrust_vector_W = get_lane(u.thrust_vector_W, i);
+  o.d_hat_W = get_lane(u.d_hat_W, i);
+  o.w_c_B = get_lane(u.w_c_B, i);
+  o.rate.w_c_B = get_lane(u.rate.w_c_B, i);
+  o.rate.e_Omega = get_lane(u.rate.e_Omega, i);
+  o.rate.S = get_lane(u.rate.S, i);
+  o.rate.u_q = get_lane(u.rate.u_q, i);
+  o.rate.reaching_term = get_lane(u.rate.reaching_term, i);
+  o.rate.E_S = get_lane(u.rate.E_S, i);
+  o.rate.tau_B = get_lane(u.rate.tau_B, i);
+  o.rate_integral_limited = u.rate_integral_limited;
+  o.command.thrust_N = u.command.thrust_N[i];
+  o.command.tau_B = get_lane(u.command.tau_B, i);
+  o.mixer.rotor_speed_radps = get_lane(u.mixer.rotor_speed_radps, i);
+  o.mixer.achieved.thrust_N = u.mixer.achieved.thrust_N[i];
+  o.mixer.achieved.tau_B = get_lane(u.mixer.achieved.tau_B, i);
+  o.mixer.saturation = {u.mixer.saturation.yaw[i], u.mixer.saturation.thrust[i], u.mixer.saturation.roll_pitch[i]};
+  o.position_ran = u.position_ran;
+  o.attitude_ran = u.attitude_ran;
+  return o;
+}
+
+/// One lane group's flights: drones[0..n) (n <= W; the last is repeated in the lanes beyond, not reported),
+/// observers[0..n) (null: none).
+template <PositionLaw Position, RateLaw Rate>
+void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, SampleObserver* const* observers) {
   using Pair = LanePair<L, Position, Rate>;
   const Scenario& first = *drones[0];
   typename Pair::Params prm;
@@ -215,9 +331,19 @@ template <PositionLaw Position, RateLaw Rate> void fly_group(const Scenario* con
   pair.set_params(prm);
   const RotorAllocation<L> mixer = RotorAllocation<L>::make(plant);
   LaneMetrics metrics;
-  metrics.transient_s = MetricsConfig{}.transient_s;
+  for (int i = 0; i < W; ++i) metrics.set(i, metrics_config(*drones[std::min(i, n - 1)]));
   M live;
   for (int i = 0; i < n; ++i) live.set(i, true);
+  bool observed = false;
+  for (int i = 0; i < n; ++i) observed = observed || observers[i] != nullptr;
+  const auto retire = [&](int i) {
+    live.set(i, false);
+    // the lane flies on from the start, finite and on the common paths, and is no longer reported
+    set_lane(x, i, get_lane(x0, i));
+    set_lane(pair.state().outer, i, PositionState<double>{});
+    set_lane(pair.state().attitude.angle, i, AngleState<double>{});
+    set_lane(pair.state().attitude.rate, i, RateState<double>{});
+  };
   const auto stop = [&](int i, Fault cause, double t, const std::string& what, const PlantState<double>& state) {
     RunResult& r = out[i]->result;
     r.status = RunStatus::fault;
@@ -225,12 +351,7 @@ template <PositionLaw Position, RateLaw Rate> void fly_group(const Scenario* con
     r.fault_t_s = t;
     r.fault_state = state;
     r.fault = text::format("at t = %.9g s: ", t) + what + "; state " + state_text(state);
-    live.set(i, false);
-    // the lane flies on from the start, finite and on the common paths, and is no longer reported
-    set_lane(x, i, get_lane(x0, i));
-    set_lane(pair.state().outer, i, PositionState<double>{});
-    set_lane(pair.state().attitude.angle, i, AngleState<double>{});
-    set_lane(pair.state().attitude.rate, i, RateState<double>{});
+    retire(i);
   };
 
   const double rate = first.control_rate_hz, dt = 1.0 / rate;
@@ -274,7 +395,24 @@ template <PositionLaw Position, RateLaw Rate> void fly_group(const Scenario* con
     for (int i = 0; i < n; ++i)
       if (live[i]) out[i]->result.t_end_s = t;
     const L e = (ref.p_W - x.p_W).norm();
-    metrics.add(live, t, dt, e, u, command, plant.drag_coeff);
+    metrics.add(live, t, dt, e, ref, x, u);
+    if (observed)
+      for (int i = 0; i < n; ++i) {
+        if (!live[i] || observers[i] == nullptr) continue;
+        ReferenceSample<double> ri;
+        ri.p_W = get_lane(ref.p_W, i);
+        ri.v_W = get_lane(ref.v_W, i);
+        ri.a_W = get_lane(ref.a_W, i);
+        ri.psi = ref.psi[i];
+        const PlantState<double> xi = get_lane(x, i), mi = get_lane(*given, i);
+        const CascadeOutput<double> ui = drone_output(u, i);
+        const Vec3<double> dvi = get_lane(dv, i), dtaui = get_lane(dtau, i), wind = Vec3<double>::Zero();
+        const Vec4<double> wi = get_lane(command, i);
+        if (!observers[i]->on_sample({k, t, ri, xi, mi, ui, dvi, dtaui, wi, wind})) {
+          out[i]->result.status = RunStatus::stopped;
+          retire(i);
+        }
+      }
     // the safety limits, as the single-drone simulator checks them at every sample: lane-wise where a drone
     // is certainly inside them (check_state_limits' own common case), the scalar checks where it may not be
     if (has_limits && any(live && !inside_limits(limits_l, x, e)))
@@ -322,7 +460,7 @@ template <PositionLaw Position, RateLaw Rate> void fly_group(const Scenario* con
   }
 }
 
-using GroupFn = void (*)(const Scenario* const*, int, BatchRun* const*);
+using GroupFn = void (*)(const Scenario* const*, int, BatchRun* const*, SampleObserver* const*);
 
 template <PositionLaw P> GroupFn group_fn_for_rate(RateLaw r) {
   switch (r) {
@@ -377,6 +515,9 @@ std::optional<std::string> batch_unsupported(const Scenario& s) {
 }
 
 std::vector<BatchRun> run_batch(const std::vector<Scenario>& flights, const BatchOptions& options) {
+  if (!options.observers.empty() && options.observers.size() != flights.size())
+    throw std::invalid_argument("run_batch: " + std::to_string(options.observers.size()) + " observers for " +
+                                std::to_string(flights.size()) + " flights");
   for (std::size_t i = 0; i < flights.size(); ++i)
     if (const std::optional<std::string> why = batch_unsupported(flights[i]))
       throw std::invalid_argument("flight " + std::to_string(i) + " (" + flights[i].name + "): " + *why);
@@ -396,11 +537,14 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& flights, const Batc
   parallel_for(groups.size(), options.threads, [&](std::size_t g) {
     const Scenario* drones[W];
     BatchRun* out[W];
+    SampleObserver* observers[W] = {};
     for (int i = 0; i < groups[g].n; ++i) {
-      drones[i] = &flights[groups[g].begin + std::size_t(i)];
-      out[i] = &runs[groups[g].begin + std::size_t(i)];
+      const std::size_t j = groups[g].begin + std::size_t(i);
+      drones[i] = &flights[j];
+      out[i] = &runs[j];
+      if (!options.observers.empty()) observers[i] = options.observers[j];
     }
-    group_fn(drones[0]->kind)(drones, groups[g].n, out);
+    group_fn(drones[0]->kind)(drones, groups[g].n, out, observers);
   });
   return runs;
 }

@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
     long long steps = 0;
     for (long r = 0; r < reps; ++r) {
       const Clock::time_point t0 = Clock::now();
-      const std::vector<BatchRun> runs = run_batch(all, {unsigned(threads)});
+      const std::vector<BatchRun> runs = run_batch(all, {unsigned(threads), {}});
       const double wall = seconds_since(t0);
       steps = 0;
       for (const BatchRun& b : runs) steps += b.metrics.samples;

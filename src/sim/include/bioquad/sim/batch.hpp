@@ -12,6 +12,7 @@
 /// and reported; the other drones of its lane group fly on. Each drone's numbers depend on its own
 /// scenario only: not on the drones that share its lanes, nor on the number of threads.
 
+#include <bioquad/sim/campaign.hpp>
 #include <bioquad/sim/metrics.hpp>
 #include <bioquad/sim/scenario.hpp>
 #include <bioquad/sim/simulator.hpp>
@@ -29,8 +30,8 @@ namespace bioquad::sim {
 /// no motor lag, drag or wind, the rk4 or dopri5 method.
 std::optional<std::string> batch_unsupported(const Scenario& s);
 
-/// One drone's flight: as RunResult, with the metrics the batched engine accumulates (Metrics' samples,
-/// duration, position errors, efforts and mean rotor power; the others stay 0).
+/// One drone's flight: as RunResult, with every summary metric (accumulated lane-wise as MetricsAccumulator
+/// accumulates them).
 struct BatchRun {
   RunResult result;
   Metrics metrics;
@@ -38,11 +39,26 @@ struct BatchRun {
 
 struct BatchOptions {
   unsigned threads = 1;  ///< worker threads over the lane groups (0: one per hardware thread)
+  /// Empty, or one per flight (null: none): observers[i] is given every sample of flight i as the
+  /// single-drone simulator gives its observer (a CsvWriter: the trajectory). Returning false stops that
+  /// drone (RunStatus::stopped). Called from the worker threads, each observer from one thread only.
+  std::vector<SampleObserver*> observers;
 };
 
 /// Flies every scenario; result i is flight i's. Throws std::invalid_argument naming the first scenario
 /// batch_unsupported() refuses.
 std::vector<BatchRun> run_batch(const std::vector<Scenario>& flights, const BatchOptions& options = {});
+
+/// Campaigns on the batched engine (CampaignRun::group, docs/campaign.md "Engines"): the flights that
+/// batch_unsupported() accepts fly in lane groups, the others on the single-drone simulator (fly_campaign_flight); the rows say which flew each.
+/// A trajectory is written by flying its flight again alone on the same engine: the same numbers (a
+/// drone's flight does not depend on its lane neighbours).
+void fly_campaign_group(const Campaign& c, std::size_t ci, const std::vector<FlightSample>& flights,
+                        const CampaignRun& run, std::vector<FlightRow>& rows);
+
+/// Why the batched engine can fly no flight of the campaign (its base scenario with each of its
+/// controllers is refused: one line naming the first controller's reason), or nothing.
+std::optional<std::string> batch_campaign_unsupported(const Campaign& c);
 
 /// The two action spaces of the environment, each a vector of 4 in [-1, 1] per drone.
 enum class BatchAction {

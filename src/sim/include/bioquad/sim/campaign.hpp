@@ -140,6 +140,11 @@ bool set_scenario_value(Scenario& s, const std::string& path, double value, std:
 /// The `bioquad_sim` command line that flies exactly this flight alone (one line, shell-quoted).
 std::string rerun_command(const Campaign& c, const FlightSample& f, std::size_t ci);
 
+/// Which engine flies a campaign's flights (docs/campaign.md, "Engines"): the single-drone simulator, or the
+/// batched engine (bioquad/sim/batch.hpp) for the flights it accepts and the simulator for the others.
+enum class Engine { scalar, batch };
+const char* engine_name(Engine e) noexcept;
+
 struct FlightRow {
   long long flight = 0;
   std::size_t controller = 0;     ///< index into Campaign::controllers
@@ -149,6 +154,7 @@ struct FlightRow {
   std::string reason;             ///< the fault or why the flight is invalid ("" otherwise)
   Metrics metrics;
   RunResult result;               ///< the simulator's (default for an invalid flight)
+  Engine engine = Engine::scalar;  ///< what flew it
   long long samples = 0;          ///< control samples flown (drone-steps)
   std::string csv;                ///< the row, formatted by format_row, ending in '\n'
 };
@@ -158,14 +164,29 @@ std::string trajectory_path(const Campaign& c, const std::string& dir, long long
 
 /// Column names, in order: flight, controller, every sampled element (its key path, vector elements as
 /// KEY[j]), noise_seed, the derived seeds the campaign has (wind_seed, imu_seed, position_sensor_seed, each
-/// only when FlightSample holds it), status, pass, fault_cause, fault_t_s, t_end_s, every summary metric, reason.
-std::vector<std::string> row_columns(const Campaign& c);
+/// only when FlightSample holds it), status, pass, fault_cause, fault_t_s, t_end_s, samples, with the batch
+/// engine `engine` (what flew the flight: batch or scalar; empty for an invalid one), every summary metric,
+/// reason.
+std::vector<std::string> row_columns(const Campaign& c, Engine engine = Engine::scalar);
 /// The header of a rows file: metadata comments ("# key=value": bioquad_campaign version, campaign name,
-/// fingerprint, flights, controllers, shard) then the line of column names.
-std::string row_header(const Campaign& c, const std::string& shard);
+/// fingerprint, flights, controllers, shard, with the batch engine `engine=batch`) then the line of column
+/// names.
+std::string row_header(const Campaign& c, const std::string& shard, Engine engine = Engine::scalar);
 
-/// Flies flight f with controller ci; extra (if any) also sees every sample (e.g. a CSV writer).
-FlightRow fly_flight(const Campaign& c, const FlightSample& f, std::size_t ci, SampleObserver* extra = nullptr);
+/// Flies flight f with controller ci on the single-drone simulator; extra (if any) also sees every sample
+/// (e.g. a CSV writer). `columns`: the rows' engine (whether the row has the engine column).
+FlightRow fly_flight(const Campaign& c, const FlightSample& f, std::size_t ci, SampleObserver* extra = nullptr,
+                     Engine columns = Engine::scalar);
+/// The row of flight f with controller ci flown (by `flown`) to `result` with `metrics`: its status, pass
+/// criteria and text, as fly_flight() makes them.
+FlightRow flight_row(const Campaign& c, const FlightSample& f, std::size_t ci, const RunResult& result,
+                     const Metrics& metrics, Engine flown, Engine columns);
+
+struct CampaignRun;
+/// Flies flights (consecutive, not done, at most CampaignRun::group_flights) with controller ci, row i of
+/// flight i; what the batched engine plugs into a run (bioquad/sim/batch.hpp, fly_campaign_group).
+using GroupFlier = void (*)(const Campaign& c, std::size_t ci, const std::vector<FlightSample>& flights,
+                            const CampaignRun& run, std::vector<FlightRow>& rows);
 
 /// Which flights to fly and where the rows go.
 struct CampaignRun {
@@ -185,7 +206,18 @@ struct CampaignRun {
   std::function<void(const std::string&)> on_trajectory_error;
   /// A worker thread that could not start (one line); the campaign goes on with the threads it has.
   std::function<void(const std::string&)> on_warning;
+  /// Engine::batch: the threads take groups of up to group_flights consecutive flights of one controller
+  /// and fly each group by `group` (required then); the rows have the engine column.
+  Engine engine = Engine::scalar;
+  GroupFlier group = nullptr;
+  int group_flights = 4;
 };
+/// Flight `flight` with controller ci as `run` asks on the single-drone simulator: its trajectory written
+/// if asked, out of memory an invalid row (what run_campaign does with each flight; the batched engine's
+/// fallback).
+FlightRow fly_campaign_flight(const Campaign& c, long long flight, std::size_t ci, const CampaignRun& run);
+/// The row of a flight that could not be flown for `why` (out of memory): invalid.
+FlightRow invalid_row(const Campaign& c, long long flight, std::size_t ci, const std::string& why, Engine columns);
 /// Flies the flights; returns the number of rows delivered. Memory does not grow with the flights. No
 /// exception leaves a worker thread: a flight that cannot get its memory is an `invalid` row ("out of
 /// memory"); a thread that cannot start leaves the pool smaller (on_warning); any other exception (one

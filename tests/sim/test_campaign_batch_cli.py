@@ -1,0 +1,159 @@
+#!/usr/bin/env python3
+"""bioquad_campaign --engine batch (docs/campaign.md, "Engines"): the same rows for any --threads, --shard and
+--resume (byte for byte after merge), every row equal to the scalar engine's run of the same flights (its
+text exactly, its numbers to docs/batch.md's bound), faulted drones reported as the scalar campaign reports
+them, the engine column, fallback to the simulator for what the engine refuses, trajectories, bad input.
+
+usage: test_campaign_batch_cli.py BIOQUAD_CAMPAIGN"""
+import csv
+import math
+import subprocess
+import sys
+import tempfile
+import unittest
+from pathlib import Path
+
+CAMPAIGN = sys.argv[1]
+del sys.argv[1:2]
+
+# The disturbed helix (its start 8 m off), a heavier or lighter vehicle, position noise, a tracking limit
+# just above the start's error and a tilt limit: some flights of each pair fault, most complete. lee is not
+# one of [P]'s pairs: the batched engine refuses it and the simulator flies it.
+SPEC = """schema_version = 1
+name = "batch-cli"
+scenario = "disturbed"
+flights = 10
+seed = 11
+duration_s = 2
+control_rate_hz = 1000
+controllers = ["bb-fbsmc", "cb-sat", "lee"]
+[[vary]]
+key = "vehicle.mass_kg"
+distribution = "uniform"
+min = -0.5
+max = 1.5
+apply = "relative"
+[[vary]]
+key = "limits.tracking_error_max_m"
+distribution = "uniform"
+min = 8.1
+max = 9
+[[vary]]
+key = "noise.position_m[0]"
+distribution = "uniform"
+min = 0
+max = 0.01
+"""
+
+# docs/batch.md: the batched engine's metrics equal the single-drone simulator's to 1e-9 relative.
+BOUND = 1e-9
+
+
+def run(*args):
+    return subprocess.run([str(a) for a in args], capture_output=True, text=True)
+
+
+def table(path):
+    lines = [l for l in Path(path).read_text().splitlines() if not l.startswith("#")]
+    return {(r["flight"], r["controller"]): r for r in csv.DictReader(lines)}
+
+
+class BatchCampaignCli(unittest.TestCase):
+    def setUp(self):
+        tmp = tempfile.TemporaryDirectory()
+        self.addCleanup(tmp.cleanup)
+        self.dir = Path(tmp.name)
+        self.spec = self.dir / "c.toml"
+        self.spec.write_text(SPEC)
+
+    def campaign(self, *args):
+        r = run(CAMPAIGN, *args, *([] if args[0] == "merge" else ["--quiet"]))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        return r
+
+    def bad(self, args, words):
+        r = run(CAMPAIGN, *args)
+        self.assertEqual(r.returncode, 2, (args, r.stderr))
+        lines = r.stderr.strip().splitlines()
+        self.assertEqual(len(lines), 1, r.stderr)
+        for w in words:
+            self.assertIn(w, lines[0])
+
+    def test_same_rows_for_any_threads_shards_and_resume(self):
+        one, two = self.dir / "one.csv", self.dir / "two.csv"
+        self.campaign(self.spec, "--engine", "batch", "--threads", "1", "--out", one)
+        self.campaign(self.spec, "--engine", "batch", "--threads", "2", "--out", two)
+        shards = []
+        for k in (1, 2, 3):
+            shards.append(self.dir / f"s{k}.csv")
+            self.campaign(self.spec, "--engine", "batch", "--threads", "2", "--shard", f"{k}/3", "--out", shards[-1])
+        # a run that flew only the odd flights: --resume flies the even ones, in other lane groups (beside
+        # other drones) than the first run's
+        resumed = self.dir / "resumed.csv"
+        resumed.write_text("".join(l for l in one.read_text().splitlines(keepends=True)
+                                   if not l[0].isdigit() or int(l.split(",")[0]) % 2 == 1))
+        self.campaign(self.spec, "--engine", "batch", "--threads", "2", "--resume", "--out", resumed)
+        merged = []
+        for name, files in (("m1", [one]), ("m2", [two]), ("m3", shards[::-1]), ("m4", [resumed])):
+            merged.append(self.dir / f"{name}.csv")
+            self.campaign("merge", "--out", merged[-1], *files)
+        for m in merged[1:]:
+            self.assertEqual(m.read_bytes(), merged[0].read_bytes(), m.name)
+        self.assertIn("# engine=batch\n", merged[0].read_text())
+
+    def test_rows_equal_the_scalar_engines(self):
+        scalar, batch = self.dir / "scalar.csv", self.dir / "batch.csv"
+        self.campaign(self.spec, "--out", scalar)
+        self.campaign(self.spec, "--engine", "batch", "--out", batch)
+        s, b = table(scalar), table(batch)
+        self.assertEqual(s.keys(), b.keys())
+        self.assertEqual(len(s), 30)
+        self.assertNotIn("engine", next(iter(s.values())))
+        statuses = set()
+        for key, row in b.items():
+            self.assertEqual(row.pop("engine"), "scalar" if key[1] == "lee" else "batch", key)
+            statuses.add((key[1], row["status"]))
+            for col, want in s[key].items():
+                got = row[col]
+                if col in ("controller", "reason", "status", "pass", "fault_cause", "samples", "noise_seed") or want == "":
+                    self.assertEqual(got, want, (key, col))  # the same sample, the same one-line reason
+                else:
+                    x, y = float(want), float(got)
+                    self.assertLessEqual(abs(x - y), BOUND * max(abs(x), 1e-12), (key, col, want, got))
+        # faults are masked per drone: a pair's faulted and complete flights share lane groups
+        for pair in ("bb-fbsmc", "cb-sat"):
+            self.assertIn((pair, "fault"), statuses)
+            self.assertIn((pair, "complete"), statuses)
+
+    def test_trajectories_of_failed_flights(self):
+        for engine in ("scalar", "batch"):
+            self.campaign(self.spec, "--engine", engine, "--out", self.dir / f"{engine}.csv", "--trajectories", "failed")
+        rows = table(self.dir / "batch.csv")
+        failed = {f"flight{f}_{c}.csv" for (f, c), r in rows.items() if r["pass"] == "false"}
+        self.assertGreater(len(failed), 0)
+        for engine in ("scalar", "batch"):
+            files = {p.name for p in (self.dir / f"{engine}.csv.trajectories").glob("*.csv")}
+            self.assertEqual(files, failed, engine)
+        for name in failed:  # the same samples to the end, the same numbers to the bound
+            a = (self.dir / "scalar.csv.trajectories" / name).read_text().splitlines()
+            b = (self.dir / "batch.csv.trajectories" / name).read_text().splitlines()
+            self.assertEqual(len(a), len(b), name)
+            for la, lb in zip(a, b):
+                if la.startswith("#") or not la[:1].isdigit() and not la[:1] == "-":
+                    continue
+                for x, y in zip(map(float, la.split(",")), map(float, lb.split(","))):
+                    self.assertTrue(math.isclose(x, y, rel_tol=1e-6, abs_tol=1e-9), (name, x, y))
+
+    def test_bad_input_is_one_line_and_exit_2(self):
+        out = self.dir / "rows.csv"
+        self.bad([self.spec, "--engine", "turbo", "--out", out], ["--engine", "'turbo'", "scalar or batch"])
+        lee = self.dir / "lee.toml"
+        lee.write_text(SPEC.replace('["bb-fbsmc", "cb-sat", "lee"]', '["lee", "px4"]'))
+        self.bad([lee, "--engine", "batch", "--out", out], ["--engine batch", "no flight", "lee"])
+        self.assertFalse(out.exists())
+        self.campaign(self.spec, "--out", out)
+        self.bad([self.spec, "--engine", "batch", "--resume", "--out", out], ["--resume", "--engine scalar"])
+
+
+if __name__ == "__main__":
+    unittest.main()
