@@ -4,13 +4,15 @@
 Measured, each as the median of --reps repetitions on this machine:
 - the scalar campaign: bioquad_campaign on bench/campaign_bench.py's plain campaign ([P]'s disturbed helix,
   bb-fbsmc at 1 kHz, rk4, mass varied +-20 %), --threads 2, drone-steps per second;
-- the batched engine on the same flights (bioquad_batch_bench), 1 and 2 threads;
+- the same campaign through bioquad_campaign --engine batch (the campaign runner on the batched engine, every
+  summary metric per drone, the rows file), --threads 2;
+- the batched engine alone on the same flights (bioquad_batch_bench), 1 and 2 threads;
 - bioquad.gym.QuadrotorVectorEnv at 1024 drones, step() from Python with fixed actions, env-steps per second;
 - crazyflow 0.4 in its own virtual environment (--crazyflow-python): its Gymnasium vector env at 1024 envs
   (gymnasium.make_vec("DroneReachPos-v0"), step() from Python), and its batched Sim at 1024 worlds (rk4 at
   1 kHz, attitude commands), both on the CPU;
-- with valgrind: instructions per drone-step of the batched engine by part (callgrind, the marginal cost:
-  the difference of two runs of different lengths, so start-up cancels).
+- with valgrind: instructions per drone-step of the batched engine by part, and of the campaign on it by
+  part (callgrind, the marginal cost: the difference of two runs of different lengths, so start-up cancels).
 The figures go into docs/benchmarks.md between the batch-bench markers, with the issue's targets.
 """
 
@@ -93,21 +95,41 @@ PARTS = [
 ]
 
 
+# Callgrind parts of bioquad_campaign --engine batch: the lane groups' flights, and the campaign runner
+# around them.
+CAMPAIGN_PARTS = [
+    ("flight", "fly_group<(bioquad::PositionLaw)1, (bioquad::RateLaw)3>"),
+    ("plant", "bioquad::rk4_step<bioquad::Lane<double, 4> >"),
+    ("controller", "bioquad::LanePair<bioquad::Lane<double, 4>, (bioquad::PositionLaw)1, (bioquad::RateLaw)3>::update("),
+]
+
+
 def batch(exe, flights, duration, reps, threads):
     out = subprocess.run([str(exe), "--flights", str(flights), "--duration", str(duration), "--reps", str(reps),
                           "--threads", str(threads)], capture_output=True, text=True, check=True).stdout
     return json.loads(out.splitlines()[-1])
 
 
-def callgrind(exe, tmp):
-    """Marginal instructions per drone-step by part: two runs (8 flights of 1 s and of 2 s), their difference."""
+def callgrind(exe, tmp, campaign=None):
+    """Marginal instructions per drone-step by part: two runs (8 flights of 1 s and of 2 s), their difference;
+    of bioquad_batch_bench, or with campaign (bioquad_campaign) of the plain campaign on the batched engine."""
     if shutil.which("valgrind") is None or shutil.which("callgrind_annotate") is None:
         return None
     runs = []
+    parts = CAMPAIGN_PARTS if campaign else PARTS
     for seconds in (1, 2):
         data = tmp / f"cg{seconds}.out"
-        subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={data}", str(exe), "--flights", "8",
-                        "--duration", str(seconds), "--reps", "1"], capture_output=True, text=True, check=True)
+        if campaign:
+            spec = tmp / f"cg{seconds}.toml"
+            spec.write_text(campaign_bench.PLAIN.format(flights=8, duration=seconds))
+            rows = tmp / f"cg{seconds}.csv"
+            if rows.exists():
+                rows.unlink()
+            cmd = [str(campaign), str(spec), "--out", str(rows), "--quiet", "--threads", "1", "--engine", "batch"]
+        else:
+            cmd = [str(exe), "--flights", "8", "--duration", str(seconds), "--reps", "1"]
+        subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={data}", *cmd],
+                       capture_output=True, text=True, check=True)
         rep = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", str(data)],
                              capture_output=True, text=True).stdout
         costs = {"total": 0}
@@ -118,13 +140,17 @@ def callgrind(exe, tmp):
             ir, name = int(m.group(1).replace(",", "")), m.group(2)
             if "PROGRAM TOTALS" in name:
                 costs["total"] = ir
-            for key, function in PARTS:
+            for key, function in parts:
                 if function in name and key not in costs:
                     costs[key] = ir
         runs.append((8 * 1000 * seconds, costs))
     (s1, c1), (s2, c2) = runs
-    per = {k: (c2.get(k, 0) - c1.get(k, 0)) / (s2 - s1) for k in ["total"] + [p[0] for p in PARTS]}
-    per["rest"] = per["flight"] - per["plant"] - per["controller"] - per["reference"]
+    per = {k: (c2.get(k, 0) - c1.get(k, 0)) / (s2 - s1) for k in ["total"] + [p[0] for p in parts]}
+    if campaign:
+        per["rest"] = per["flight"] - per["plant"] - per["controller"]
+        per["runner"] = per["total"] - per["flight"]
+    else:
+        per["rest"] = per["flight"] - per["plant"] - per["controller"] - per["reference"]
     return per
 
 
@@ -133,25 +159,27 @@ def fmt(x):
 
 
 def markdown(r):
-    scalar, b1, b2 = r["scalar_campaign"], r["batch_1"], r["batch_2"]
+    scalar, b1, b2, bc = r["scalar_campaign"], r["batch_1"], r["batch_2"], r["batch_campaign"]
     env, cf = r.get("vector_env"), r.get("crazyflow") or {}
-    best = max(b1["drone_steps_per_s_median"], b2["drone_steps_per_s_median"])
+    campaign = bc["drone_steps_per_s_median"]
     lines = [BEGIN, "",
              f"Measured by `scripts/bench_batch.sh` at commit `{r['commit']}` (medians of {r['reps']} runs, "
              f"{r['flights']} flights of {r['duration_s']:g} s; the machine of \"Machine\" above, shared: load average "
              f"{r['load_average']:.2f} at the end of the run; lanes built "
              + ("with `-DBIOQUAD_LANE_AVX2=ON`" if r["lane_avx2"] else "without AVX2, in SSE2 halves") + ").", "",
              "| what | bioquad scalar | bioquad batched | crazyflow 0.4 (CPU, same run) |", "|---|---|---|---|",
-             f"| plain campaign: `disturbed` helix, `bb-fbsmc`, 1 kHz, rk4 (drone-steps/s) | "
-             f"{fmt(scalar['drone_steps_per_s_median'])} (bioquad_campaign, 2 threads) | "
-             f"{fmt(b1['drone_steps_per_s_median'])} (1 thread), {fmt(b2['drone_steps_per_s_median'])} (2 threads) | "
+             f"| campaign on the batched engine, plain helix, bb-fbsmc, 1 kHz rk4 (drone-steps/s): "
+             f"`bioquad_campaign --threads 2`, `--engine scalar` and `--engine batch` | "
+             f"{fmt(scalar['drone_steps_per_s_median'])} | {fmt(campaign)} | "
              + (f"batched `Sim`, 1024 worlds, rk4 at 1 kHz: {fmt(cf['sim'])}" if "sim" in cf else "not measured") + " |",
+             f"| the same flights on the batched engine alone (`run_batch`: no rows file, no campaign runner) | - | "
+             f"{fmt(b1['drone_steps_per_s_median'])} (1 thread), {fmt(b2['drone_steps_per_s_median'])} (2 threads) | - |",
              f"| vector env, 1024 drones, `step()` from Python (env-steps/s) | - | "
              + (f"{fmt(env)}" if env else "not measured") + " | "
              + (f"`DroneReachPos-v0`, 1024 envs: {fmt(cf['vector_env'])}" if "vector_env" in cf else "not measured") + " |",
              ""]
     targets = [
-        ("campaign, plain helix, bb-fbsmc, 1 kHz rk4", best, 8e6, "drone-steps/s"),
+        ("campaign on the batched engine, plain helix, bb-fbsmc, 1 kHz rk4", campaign, 8e6, "drone-steps/s"),
         ("vector env, 1024 drones, step() from Python", env or 0, 3e6, "env-steps/s"),
     ]
     lines += ["Targets of the batched engine:", "", "| target | measured | met? |", "|---|---|---|"]
@@ -178,6 +206,16 @@ def markdown(r):
             if key == "reference" and not cg.get(key):
                 continue
             lines.append(f"| {label} | {cg.get(key, 0):,.0f} |")
+        cc = r.get("callgrind_campaign")
+        if cc:
+            lines += ["", "Where the instructions of a drone-step of the campaign on the batched engine go "
+                      "(`bioquad_campaign --engine batch --threads 1`, measured the same way):", "",
+                      "| part | instructions per drone-step |", "|---|---|"]
+            for key, label in [("controller", "controller (LanePair::update)"), ("plant", "plant (rk4_step)"),
+                               ("rest", "rest of the lane groups' flights: every summary metric, limits, helix"),
+                               ("runner", "campaign runner outside the flights: rows, scenarios, threads"),
+                               ("total", "total")]:
+                lines.append(f"| {label} | {cc.get(key, 0):,.0f} |")
         if r.get("scalar_instructions"):
             lines += ["", f"The scalar engine's plain drone-step, for comparison: {r['scalar_instructions']:,.0f} "
                       "instructions (docs/campaign_bench.json, scripts/campaign_bench.sh's callgrind run)."]
@@ -207,6 +245,9 @@ def main():
         spec.write_text(campaign_bench.PLAIN.format(flights=a.flights, duration=a.duration))
         r["scalar_campaign"] = campaign_bench.throughput(build / "apps" / "bioquad_campaign", spec, tmp / "plain.csv",
                                                          a.reps, ["--threads", "2"])
+        r["batch_campaign"] = campaign_bench.throughput(build / "apps" / "bioquad_campaign", spec,
+                                                        tmp / "plain_batch.csv", a.reps,
+                                                        ["--threads", "2", "--engine", "batch"])
         exe = build / "src" / "sim" / "bioquad_batch_bench"
         r["batch_1"] = batch(exe, a.flights, a.duration, a.reps, 1)
         r["batch_2"] = batch(exe, a.flights, a.duration, a.reps, 2)
@@ -226,6 +267,7 @@ def main():
                 print("batch_bench.py: crazyflow was not measured:", cf.stderr.strip()[-500:], file=sys.stderr)
         if a.callgrind:
             r["callgrind"] = callgrind(exe, tmp)
+            r["callgrind_campaign"] = callgrind(exe, tmp, build / "apps" / "bioquad_campaign")
     r["load_average"] = os.getloadavg()[0]
     scalar_json = Path(__file__).resolve().parent.parent / "docs" / "campaign_bench.json"
     if scalar_json.exists():
