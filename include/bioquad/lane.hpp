@@ -205,12 +205,15 @@ template <typename T, int N> SinCos<Lane<T, N>> sincos(Lane<T, N> x) noexcept {
   M in_range;
   if constexpr (std::is_same_v<T, double>) {
     in_range = ax < L(d::medium_limit);
-    const L fn = (x * L(d::invpio2) + L(0x1.8p52)) - L(0x1.8p52);
+    // fn = round(x 2/pi) by the 1.5 2^52 shift; n, its low bits, read from the shifted value's own bits
+    // (its last mantissa bits are n mod 2^51: exact) instead of a conversion, which AVX2 has not for 64 bits
+    const L shifted = x * L(d::invpio2) + L(0x1.8p52);
+    const L fn = shifted - L(0x1.8p52);
     // e_rem_pio2.c, first round (85 bits): y0 + y1 = x - fn pi/2
     const L r = x - fn * L(d::pio2_1);
     const L w = fn * L(d::pio2_1t);
     const L y0 = r - w, y1 = (r - y0) - w;
-    const Bits n = __builtin_convertvector(fn.v, Bits);
+    const Bits n = Bits(shifted.v);
     // k_sin.c / k_cos.c with the tail y1
     const L z = y0 * y0, ww = z * z;
     const L rs = L(d::S2) + z * (L(d::S3) + z * L(d::S4)) + z * ww * (L(d::S5) + z * L(d::S6));

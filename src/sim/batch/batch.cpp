@@ -50,6 +50,10 @@ bool held_on_samples(const Disturbance& d, double rate) {
 struct HeldSteps {
   const Disturbance* d = nullptr;
   std::size_t next = 0;
+  /// The time of the next step (infinity: none left).
+  double next_s() const noexcept {
+    return next < d->steps.size() ? d->steps[next].t_s : std::numeric_limits<double>::infinity();
+  }
   /// The value from sample t on (t increasing); true when it changed.
   bool seek(double t, double rate, Vec3<double>& value) {
     bool changed = false;
@@ -111,7 +115,27 @@ struct LaneMetrics {
   MetricsConfig config;  ///< the scalars of the configuration (transient, radius, deadband, tolerance)
   L rotor_min = 0, rotor_max = 0, drag_coeff = 0;  ///< per drone: metrics_config()'s
   L samples = 0, samples_after = 0, t_first = 0, t_last = 0;
+  /// The sums of squared errors: lane-wise while every square fits (SumOfSquares' plain sum, bit for bit),
+  /// per drone by SumOfSquares from the first that would overflow on.
+  L ssq_l = 0, ssq_after_l = 0;
+  bool per_drone = false;
   SumOfSquares ssq[W], ssq_after[W];
+  void add_square(M live, const L& e, L& sum, SumOfSquares* sums) {
+    const L next = sum + e * e;
+    if (!per_drone && !all(isfinite(next) || !live)) {
+      per_drone = true;
+      for (int i = 0; i < W; ++i) ssq[i].ssq = ssq_l[i], ssq_after[i].ssq = ssq_after_l[i];
+    }
+    if (!per_drone) {
+      sum = select(live, next, sum);
+      return;
+    }
+    for (int i = 0; i < W; ++i)
+      if (live[i]) sums[i].add(e[i]);
+  }
+  double rms(const L& sum, const SumOfSquares* sums, int i, long long n) const {
+    return per_drone ? sums[i].rms(n) : std::sqrt(sum[i] / double(n));
+  }
   L max_e = 0, max_after = 0, first_within = -1, settled_within = -1;
   L peak_v_c = 0, peak_v_c_error = 0, max_v_c_jump = 0, v_c_variation = 0;
   Vec3<L> v_c_prev, tau_prev = Vec3<L>::Zero(), last_sign = Vec3<L>::Zero();
@@ -136,12 +160,10 @@ struct LaneMetrics {
     t_last = select(live, L(t), t_last);
     samples = select(live, samples + L(1), samples);
     // position error
-    for (int i = 0; i < W; ++i)
-      if (live[i]) ssq[i].add(e[i]);
+    add_square(live, e, ssq_l, ssq);
     max_e = select(live, max(max_e, e), max_e);
     if (t >= config.transient_s) {
-      for (int i = 0; i < W; ++i)
-        if (live[i]) ssq_after[i].add(e[i]);
+      add_square(live, e, ssq_after_l, ssq_after);
       samples_after = select(live, samples_after + L(1), samples_after);
       max_after = select(live, max(max_after, e), max_after);
     }
@@ -206,10 +228,10 @@ struct LaneMetrics {
     Metrics m;
     m.samples = (long long)samples[i];
     m.duration_s = t_last[i] - t_first[i];
-    if (m.samples > 0) m.rms_position_error_m = ssq[i].rms(m.samples);
+    if (m.samples > 0) m.rms_position_error_m = rms(ssq_l, ssq, i, m.samples);
     m.max_position_error_m = max_e[i];
     if (samples_after[i] > 0) {
-      m.rms_position_error_after_transient_m = ssq_after[i].rms((long long)samples_after[i]);
+      m.rms_position_error_after_transient_m = rms(ssq_after_l, ssq_after, i, (long long)samples_after[i]);
       m.max_position_error_after_transient_m = max_after[i];
     }
     if (first_within[i] >= 0) m.first_within_radius_s = first_within[i];
@@ -366,14 +388,23 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
   LaneLimits limits_l;
   for (int i = 0; i < W; ++i) limits_l.set(i, *limits[i]);
   PlantState<L> measured;
+  // the group's earliest next disturbance step: no lane's seek() moves before it
+  const auto earliest_step = [&] {
+    double e = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < W; ++i) e = std::min({e, force_steps[i].next_s(), torque_steps[i].next_s()});
+    return e;
+  };
+  double next_step_s = earliest_step();
   for (long long k = 0; k <= steps && any(live); ++k) {
     const double t = double(k) / rate;
-    if (any_steps)
+    if (any_steps && next_step_s <= t + merge_tolerance_s(t, rate)) {
       for (int i = 0; i < W; ++i) {
         Vec3<double> value;
         if (force_steps[i].seek(t, rate, value)) set_lane(dv, i, value);
         if (torque_steps[i].seek(t, rate, value)) set_lane(dtau, i, value);
       }
+      next_step_s = earliest_step();
+    }
     const ReferenceSample<L> ref = helix.sample(L(t));
     const PlantState<L>* given = &x;
     if (any_noise) {
