@@ -44,10 +44,12 @@ def _source(spec: SpecLike) -> Tuple[str, str, str]:
     return data, text, str(path.parent) if str(path.parent) != "." else ""
 
 
-def shard_rows(text: str, origin: str, directory: str, k: int, m: int, threads: int = 1) -> str:
-    """Shard k of m (1-based) of a campaign: the text of its rows file, as ``bioquad_campaign --shard k/m``
-    writes it. A module-level function so that executors (processes, dask workers) can pickle it."""
-    return _core._campaign_shard(text, origin, directory, k, m, threads)
+def shard_rows(text: str, origin: str, directory: str, k: int, m: int, threads: int = 1,
+               engine: str = "scalar") -> str:
+    """Shard k of m (1-based) of a campaign: the text of its rows file, as ``bioquad_campaign --shard k/m
+    --engine ENGINE`` writes it. A module-level function so that executors (processes, dask workers) can
+    pickle it."""
+    return _core._campaign_shard(text, origin, directory, k, m, threads, engine)
 
 
 def _progress_bar(progress: Optional[bool], total: int, name: str):
@@ -92,7 +94,7 @@ def _frame(texts: List[str], controllers: List[str]):
     df = pd.DataFrame(index=raw.index)
     for name in raw.columns:
         col = raw[name].tolist()
-        if name in ("controller", "status", "fault_cause", "reason"):
+        if name in ("controller", "status", "fault_cause", "engine", "reason"):
             df[name] = col
         elif name == "pass":
             df[name] = np.array([x == "true" for x in col], dtype=bool)
@@ -107,7 +109,8 @@ def _frame(texts: List[str], controllers: List[str]):
 
 
 def run_campaign(spec: SpecLike, executor: Any = None, shards: Optional[int] = None, threads: int = 1,
-                 parquet: Optional[SpecLike] = None, progress: Optional[bool] = None) -> "pd.DataFrame":
+                 parquet: Optional[SpecLike] = None, progress: Optional[bool] = None,
+                 engine: str = "scalar") -> "pd.DataFrame":
     """Fly a campaign (docs/campaign.md) and return one row per (flight, controller) as a pandas DataFrame.
 
     ``spec``: a campaign file (a ``pathlib.Path`` or a one-line str, any suffix; a base scenario file it
@@ -123,8 +126,9 @@ def run_campaign(spec: SpecLike, executor: Any = None, shards: Optional[int] = N
     fingerprint and number of flights. ``parquet``: also write the DataFrame there (pyarrow), replacing the
     file only once it is complete. ``progress``: a tqdm bar of the shards done (None: when tqdm is installed
     and stderr is a terminal; without an executor and without ``shards``, the campaign is then cut into up to
-    100 shards so that the bar moves; the rows are the same for any number of shards). A campaign that is not valid raises ScenarioError with the CLI's one-line
-    message.
+    100 shards so that the bar moves; the rows are the same for any number of shards). ``engine``: "scalar"
+    or "batch", as ``bioquad_campaign --engine`` (docs/campaign.md, "Engines"; "batch" adds the ``engine``
+    column). A campaign that is not valid raises ScenarioError with the CLI's one-line message.
     """
     # Arguments are checked before anything flies: a campaign can take hours, and a bad argument found
     # afterwards would throw its rows away.
@@ -143,6 +147,8 @@ def run_campaign(spec: SpecLike, executor: Any = None, shards: Optional[int] = N
     if whole(threads) is None or whole(threads) < 1:
         raise ValueError(f"threads: must be a whole number >= 1 (got {threads!r})")
     threads = whole(threads)
+    if engine not in ("scalar", "batch"):
+        raise ValueError(f"engine: must be 'scalar' or 'batch' (got {engine!r})")
     target = None
     if parquet is not None:
         target = Path(os.fspath(parquet))
@@ -173,11 +179,11 @@ def run_campaign(spec: SpecLike, executor: Any = None, shards: Optional[int] = N
         if executor is None:
             texts = []
             for k in range(1, shards + 1):
-                texts.append(shard_rows(text, origin, directory, k, shards, threads))
+                texts.append(shard_rows(text, origin, directory, k, shards, threads, engine))
                 if bar is not None:
                     bar.update(1)
         else:
-            futures = [executor.submit(shard_rows, text, origin, directory, k, shards, threads)
+            futures = [executor.submit(shard_rows, text, origin, directory, k, shards, threads, engine)
                        for k in range(1, shards + 1)]
             if bar is not None:
                 for f in futures:

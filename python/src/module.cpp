@@ -312,14 +312,22 @@ nb::dict campaign_info(const std::string& text, const std::string& origin, const
 /// Shard k of m of a campaign (bioquad_campaign FILE --shard K/M): the rows file's text, metadata, header and
 /// rows in completion order, byte for byte what the CLI writes. The GIL is released while it flies.
 std::string campaign_shard(const std::string& text, const std::string& origin, const std::string& dir, long long k,
-                           long long m, int threads) {
+                           long long m, int threads, const std::string& engine) {
   const sim::Campaign c = campaign_of(text, origin, dir);
   sim::CampaignRun run;
+  if (engine == "batch") {
+    if (const std::optional<std::string> why = sim::batch_campaign_unsupported(c))
+      throw std::invalid_argument("engine 'batch': the batched engine flies no flight of this campaign (" + *why + ")");
+    run.engine = sim::Engine::batch;
+    run.group = sim::fly_campaign_group;
+  } else if (engine != "scalar") {
+    throw std::invalid_argument("engine: '" + engine + "' is not an engine (scalar or batch)");
+  }
   if (!sim::shard_range(c.flights, k, m, run.first, run.last))
     throw std::invalid_argument("shard " + std::to_string(k) + "/" + std::to_string(m) + ": not 1 <= K <= M");
   if (threads < 1) throw std::invalid_argument("threads: must be >= 1 (got " + std::to_string(threads) + ")");
   run.threads = threads;
-  std::string rows = sim::row_header(c, std::to_string(k) + "/" + std::to_string(m));
+  std::string rows = sim::row_header(c, std::to_string(k) + "/" + std::to_string(m), run.engine);
   {
     nb::gil_scoped_release unlocked;
     run.on_row = [&rows](const sim::FlightRow& r) { rows += r.csv; };
@@ -752,7 +760,9 @@ NB_MODULE(_core, m) {
   m.def("_campaign_info", &campaign_info, "text"_a, "origin"_a, "dir"_a,
         "A campaign's name, flights, controllers, fingerprint and row columns; ScenarioError if it is not valid");
   m.def("_campaign_shard", &campaign_shard, "text"_a, "origin"_a, "dir"_a, "k"_a, "m"_a, "threads"_a = 1,
-        "Shard k of m of a campaign: the text of its rows file, as bioquad_campaign --shard k/m writes it");
+        "engine"_a = "scalar",
+        "Shard k of m of a campaign: the text of its rows file, as bioquad_campaign --shard k/m [--engine E] "
+        "writes it");
 
   // --- the batched engine (bioquad/sim/batch.hpp): bioquad.gym.QuadrotorVectorEnv's core -----------------
   nb::class_<sim::BatchEnv>(m, "_BatchEnv", "N drones of one scenario stepped by one call (sim::BatchEnv)")

@@ -161,3 +161,20 @@ def test_numpy_integers_are_whole_numbers(spec):
     np = pytest.importorskip("numpy")
     df = bioquad.run_campaign(spec(3), shards=np.int64(2), threads=np.int32(1))
     pd.testing.assert_frame_equal(df, bioquad.run_campaign(spec(3)))
+
+
+def test_the_batched_engine_flies_the_scalar_engines_rows(spec):
+    # docs/campaign.md, "Engines": the same rows for any shards and threads, each equal to the scalar
+    # engine's to docs/batch.md's bound (1e-9 relative), with the engine column; a bad engine is refused
+    path = spec(10)
+    scalar = bioquad.run_campaign(path)
+    batch = bioquad.run_campaign(path, engine="batch")
+    pd.testing.assert_frame_equal(bioquad.run_campaign(path, engine="batch", shards=3, threads=2), batch)
+    assert list(batch.pop("engine")) == ["batch"] * len(scalar)
+    pd.testing.assert_frame_equal(batch, scalar, check_exact=False, rtol=1e-9, atol=0)
+    with pytest.raises(ValueError, match="engine: must be 'scalar' or 'batch'"):
+        bioquad.run_campaign(path, engine="gpu")
+    lee = path.with_name("lee.toml")
+    lee.write_text(path.read_text().replace('["bb-fbsmc", "cb-fbsmc"]', '["lee"]'))
+    with pytest.raises(ValueError, match="flies no flight of this campaign"):
+        bioquad.run_campaign(lee, engine="batch")
