@@ -2,7 +2,8 @@
 """bioquad_campaign --engine batch (docs/campaign.md, "Engines"): the same rows for any --threads, --shard and
 --resume (byte for byte after merge), every row equal to the scalar engine's run of the same flights (its
 text exactly, its numbers to docs/batch.md's bound), faulted drones reported as the scalar campaign reports
-them, the engine column, fallback to the simulator for what the engine refuses, trajectories, bad input.
+them, the engine column, fallback to the simulator for what the engine refuses, trajectories (of the failed
+flights and of all), bad input.
 
 usage: test_campaign_batch_cli.py BIOQUAD_CAMPAIGN"""
 import csv
@@ -134,6 +135,13 @@ class BatchCampaignCli(unittest.TestCase):
         for engine in ("scalar", "batch"):
             files = {p.name for p in (self.dir / f"{engine}.csv.trajectories").glob("*.csv")}
             self.assertEqual(files, failed, engine)
+        # every trajectory, written in the lane groups themselves: a failed flight's is byte for byte the
+        # one written by flying it again alone
+        self.campaign(self.spec, "--engine", "batch", "--out", self.dir / "all.csv", "--trajectories", "all")
+        every = {p.name: p.read_bytes() for p in (self.dir / "all.csv.trajectories").glob("*.csv")}
+        self.assertEqual(set(every), {f"flight{f}_{c}.csv" for f, c in rows})
+        for name in failed:
+            self.assertEqual(every[name], (self.dir / "batch.csv.trajectories" / name).read_bytes(), name)
         for name in failed:  # the same samples to the end, the same numbers to the bound
             a = (self.dir / "scalar.csv.trajectories" / name).read_text().splitlines()
             b = (self.dir / "batch.csv.trajectories" / name).read_text().splitlines()

@@ -8,6 +8,7 @@
 #include <bioquad/sim/output.hpp>
 
 #include <cstring>
+#include <memory>
 
 namespace bioquad::sim {
 
@@ -54,12 +55,43 @@ void fly_campaign_group(const Campaign& c, std::size_t ci, const std::vector<Fli
     }
   }
   if (lanes.empty()) return;
-  const std::vector<BatchRun> flown = run_batch(lanes);
+  // Every trajectory: each flight's CSV writer sees its samples in the lane group itself.
+  struct Trajectory {
+    std::string path;
+    OutputFile file;
+    BufferedWriter out;
+    CsvWriter csv;
+    Trajectory(std::string p, OutputFile f, const Scenario& s)
+        : path(std::move(p)), file(std::move(f)), out(file.fd()), csv(out, s) {}
+  };
+  std::vector<std::unique_ptr<Trajectory>> files(lanes.size());
+  BatchOptions options;
+  if (run.trajectories == Trajectories::all) {
+    options.observers.assign(lanes.size(), nullptr);
+    for (std::size_t j = 0; j < lanes.size(); ++j) {
+      std::string error;
+      const std::string path = trajectory_path(c, run.trajectory_dir, flights[which[j]].flight, ci);
+      std::optional<OutputFile> file = OutputFile::create(path, error);
+      if (!file) {
+        if (run.on_trajectory_error) run.on_trajectory_error(error);
+        continue;
+      }
+      files[j] = std::make_unique<Trajectory>(path, std::move(*file), lanes[j]);
+      options.observers[j] = &files[j]->csv;
+    }
+  }
+  const std::vector<BatchRun> flown = run_batch(lanes, options);
   for (std::size_t j = 0; j < lanes.size(); ++j) {
     const std::size_t i = which[j];
     rows[i] = flight_row(c, flights[i], ci, flown[j].result, flown[j].metrics, Engine::batch, run.engine);
-    if (run.trajectories == Trajectories::all || (run.trajectories == Trajectories::failed && !rows[i].pass))
+    if (Trajectory* t = files[j].get()) {
+      std::string error;
+      if (!t->csv.finish(rows[i].result)) error = "cannot write '" + t->path + "': " + std::strerror(t->out.error());
+      if (error.empty()) t->file.commit(error);
+      if (!error.empty() && run.on_trajectory_error) run.on_trajectory_error(error);
+    } else if (run.trajectories == Trajectories::failed && !rows[i].pass) {
       if (std::optional<FlightRow> again = fly_with_trajectory(c, flights[i], lanes[j], ci, run)) rows[i] = *again;
+    }
   }
 }
 

@@ -51,8 +51,9 @@ std::vector<BatchRun> run_batch(const std::vector<Scenario>& flights, const Batc
 
 /// Campaigns on the batched engine (CampaignRun::group, docs/campaign.md "Engines"): the flights that
 /// batch_unsupported() accepts fly in lane groups, the others on the single-drone simulator (fly_campaign_flight); the rows say which flew each.
-/// A trajectory is written by flying its flight again alone on the same engine: the same numbers (a
-/// drone's flight does not depend on its lane neighbours).
+/// Trajectories: every one from the lane groups (Trajectories::all), a failed flight's by flying it again
+/// alone on the same engine (failed): the same numbers (a drone's flight does not depend on its lane
+/// neighbours).
 void fly_campaign_group(const Campaign& c, std::size_t ci, const std::vector<FlightSample>& flights,
                         const CampaignRun& run, std::vector<FlightRow>& rows);
 
