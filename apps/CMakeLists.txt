@@ -5,7 +5,7 @@ target_link_libraries(bioquad_sim PRIVATE bioquad_simcore bioquad_warnings CLI11
 
 # Randomized flights per controller, sharded, and the merge of shard files (docs/campaign.md).
 add_executable(bioquad_campaign bioquad_campaign.cpp)
-target_link_libraries(bioquad_campaign PRIVATE bioquad_simcore bioquad_batch bioquad_warnings CLI11::CLI11)
+target_link_libraries(bioquad_campaign PRIVATE bioquad_simcore bioquad_sim_batch bioquad_warnings CLI11::CLI11)
 
 # With the Crazyflie firmware (cmake/crazyflie.cmake): both fly its controllers (cf-*) and are then GPL-3.0
 # combined works, which their --help and --version say (docs/crazyflie.md). Without it, they hold no GPL code.
@@ -29,4 +29,4 @@ endif()
 # Generates the key tables of docs/scenarios.md from the scenario schema; ctest schema_doc_current fails
 # when the committed tables are stale.
 add_executable(bioquad_schema_doc bioquad_schema_doc.cpp)
-target_link_libraries(bioquad_schema_doc PRIVATE bioquad_scenario bioquad_warnings)
+target_link_libraries(bioquad_schema_doc PRIVATE bioquad_sim_scenario bioquad_warnings)

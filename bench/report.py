@@ -551,7 +551,7 @@ def why_not(R):
                  f"{cv:,.0f} are inside CVODE itself: Debian 12 builds SUNDIALS 6.4.1 without optimisation (every loop "
                  f"counter lives on the stack; `objdump -d` of `N_VWSqrSumLocal_Serial`), and each sample restarts the "
                  f"integrator (order 1, a fresh step-size estimate) because the rotor speeds jump. The vector arithmetic "
-                 f"is already compiled code (`src/sim/serial_ops.cpp`), and still "
+                 f"is already compiled code (`src/sim/flight/serial_ops.cpp`), and still "
                  f"{g.get('N_Vector arithmetic (serial_ops.cpp)', 0) / per:,.0f} instructions per sample: CVODE "
                  f"calls a few hundred 12-element vector operations per sample; the rest of CVODE cannot be replaced. What "
                  f"would reach the target: an optimised SUNDIALS build (a project dependency decision), or a one-step "
@@ -611,7 +611,7 @@ compared with `cmp`, `bioquad_cvode_bench` counts unchanged).
 
 | change | measured before | after |
 |---|---|---|
-| `src/sim/serial_ops.cpp`: SUNDIALS' serial N_Vector arithmetic compiled with the project (Debian's is -O0) | 90,400 instructions per 1 kHz sample, 69 % in N_Vector loops (callgrind); 100 s at 1 kHz 1.02-1.13 s wall | about 50,000 per sample (see the profile above); 100 s at 1 kHz 0.33-0.52 s (same loaded machine) |
+| `src/sim/flight/serial_ops.cpp`: SUNDIALS' serial N_Vector arithmetic compiled with the project (Debian's is -O0) | 90,400 instructions per 1 kHz sample, 69 % in N_Vector loops (callgrind); 100 s at 1 kHz 1.02-1.13 s wall | about 50,000 per sample (see the profile above); 100 s at 1 kHz 0.33-0.52 s (same loaded machine) |
 | `wrap_pi` without `fmod` in the common case (`include/bioquad/types.hpp`) | bb-bsmc 3,571 instructions per step (double), 3,483 (float) | 3,498 and 3,414 |
 | `bioquad::sim::Restart` + `bioquad_cvode_bench --restarts`: restart strategies measured | restart strategy fixed | table above; default unchanged |
 

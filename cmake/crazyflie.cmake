@@ -123,12 +123,12 @@ target_link_libraries(bioquad_cf_oot PUBLIC bioquad::bioquad bioquad_cf_firmware
 target_compile_features(bioquad_cf_oot PUBLIC cxx_std_17)
 
 # crazyflie_controllers.cpp puts the driver's controllers in the simulator's table of external controllers
-# (src/sim/include/bioquad/sim/external_controller.hpp): bioquad_sim, bioquad_campaign and the Python module
+# (src/sim/scenario/include/bioquad/sim/external_controller.hpp): bioquad_sim, bioquad_campaign and the Python module
 # link this library and register them when the firmware is on, and then say they are GPL-3.0 combined works.
 add_library(bioquad_cf_driver STATIC ${PROJECT_SOURCE_DIR}/src/sim/crazyflie/crazyflie_stabilizer.cpp
             ${PROJECT_SOURCE_DIR}/src/sim/crazyflie/crazyflie_controllers.cpp)
 target_include_directories(bioquad_cf_driver PUBLIC ${PROJECT_SOURCE_DIR}/src/sim/crazyflie)
-target_link_libraries(bioquad_cf_driver PUBLIC bioquad::bioquad bioquad_scenario bioquad_cf_firmware_pid_indi
+target_link_libraries(bioquad_cf_driver PUBLIC bioquad::bioquad bioquad_sim_scenario bioquad_cf_firmware_pid_indi
                       bioquad_cf_firmware bioquad_cf_oot
                       PRIVATE bioquad_warnings)
 target_compile_features(bioquad_cf_driver PUBLIC cxx_std_17)

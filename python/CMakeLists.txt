@@ -17,13 +17,13 @@ endif()
 
 # A shared module links the static simulator libraries: they must be position independent (the same
 # objects serve the CLI; -fPIC does not change a floating-point result).
-set_target_properties(bioquad_scenario bioquad_simcore bioquad_batch PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(${BIOQUAD_SIM_ROOMS} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(bioquad_py_dir ${CMAKE_BINARY_DIR}/python/bioquad)
 # NOMINSIZE: nanobind would compile the module with -Os, and the inline templates it instantiates (the
 # cascade, the plant derivative) would then replace the -O3 ones bioquad_simcore runs: the same code as the CLI.
 nanobind_add_module(_core NB_STATIC NOMINSIZE src/module.cpp)
-target_link_libraries(_core PRIVATE bioquad_simcore bioquad_batch bioquad::bioquad)
+target_link_libraries(_core PRIVATE bioquad_simcore bioquad_sim_batch bioquad::bioquad)
 # With the Crazyflie firmware (cmake/crazyflie.cmake) the module flies its controllers (cf-*) and is then a
 # GPL-3.0 combined work (bioquad.external_code_notice(), docs/crazyflie.md); the wheel is built without it.
 if(bioquad_CRAZYFLIE_ENABLED)
@@ -31,8 +31,6 @@ if(bioquad_CRAZYFLIE_ENABLED)
   target_link_libraries(_core PRIVATE bioquad_cf_driver)
   target_compile_definitions(_core PRIVATE BIOQUAD_WITH_CRAZYFLIE=1)
 endif()
-# The scenario schema's tables (src/sim/schema_tables.hpp) name every parameter struct's fields.
-target_include_directories(_core PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)
 target_compile_options(_core PRIVATE -Wall -Wextra)
 set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${bioquad_py_dir})
 

@@ -7,7 +7,7 @@
 # interpreter). Before the suite, the Python package is installed into .venv and built as a wheel
 # (scripts/install_python.sh). Extra arguments go to both ctest runs. Exits with the first failing status.
 # The sanitizer build keeps line tables only (-g1: about 40 % less compile time than -g), drops
-# [[gnu::flatten]] (src/sim/plant_model.hpp) and builds the typed tests in double only (tests/scalars.hpp).
+# [[gnu::flatten]] (src/sim/flight/plant_model.hpp) and builds the typed tests in double only (tests/scalars.hpp).
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."

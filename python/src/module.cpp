@@ -476,7 +476,7 @@ NB_MODULE(_core, m) {
       "scenario_names", [strings] { return strings(sim::scenario_names()); }, "The built-in scenarios' names");
 
   // --- parameters -------------------------------------------------------------------------------------
-  // Every parameter struct of the scenario schema (src/sim/schema_tables.hpp), nested tables first.
+  // Every parameter struct of the scenario schema (src/sim/scenario/include/bioquad/sim/schema_tables.hpp), nested tables first.
   bind_params<ShuntingParams<double>>(m, "ShuntingParams", "A shunting filter, [P] Eq. (8)");
   bind_params<VehicleParams<double>>(m, "VehicleParams", "A vehicle: [P] Table 1 by default (SI units)")
       .def("hover_rotor_speed", &VehicleParams<double>::hover_rotor_speed, "Rotor speed that holds hover [rad/s]");

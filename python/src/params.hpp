@@ -1,11 +1,11 @@
 #pragma once
 // Parameter structs as Python classes whose attributes are the scenario schema's keys: the properties are
-// made by walking src/sim/schema_tables.hpp (the table the loader, validate() and the CSV metadata walk),
+// made by walking src/sim/scenario/include/bioquad/sim/schema_tables.hpp (the table the loader, validate() and the CSV metadata walk),
 // so a gain added to a table is a Python attribute with no line here. Each property's docstring is the
 // key's unit and description; a nested table (e.g. ControllerParams.position) is a live reference into
 // its parent.
 #include "array_like.hpp"
-#include "schema_tables.hpp"
+#include <bioquad/sim/schema_tables.hpp>
 
 #include <nanobind/nanobind.h>
 #include <nanobind/stl/array.h>

@@ -75,13 +75,13 @@ target_link_libraries(test_crazyflie_stabilizer PRIVATE bioquad_cf_driver bioqua
 # the firmware's flags, under QEMU (m4f/build_m4f.cmake, run_m4f.cmake); m4f_report.py prints flash, RAM and
 # instructions per call and fails when the M4F's commands leave the host's beyond its bounds.
 add_executable(bioquad_cf_m4f_record m4f/record.cpp)
-target_include_directories(bioquad_cf_m4f_record PRIVATE ${PROJECT_SOURCE_DIR}/src/sim m4f)
+target_include_directories(bioquad_cf_m4f_record PRIVATE m4f)
 target_link_libraries(bioquad_cf_m4f_record PRIVATE bioquad_cf_driver bioquad_simcore bioquad_warnings)
 # The host build of the replay: the same source, the firmware's controllers as the driver flies them, and the
 # out-of-tree pair in float as on the MCU (not the driver's double one).
 add_executable(bioquad_cf_m4f_replay m4f/replay.cpp m4f/host_io.cpp
                ${PROJECT_SOURCE_DIR}/examples/crazyflie/bioquad_oot_controller.cpp)
-target_include_directories(bioquad_cf_m4f_replay PRIVATE ${PROJECT_SOURCE_DIR}/src/sim m4f
+target_include_directories(bioquad_cf_m4f_replay PRIVATE m4f
                            ${PROJECT_SOURCE_DIR}/examples/crazyflie ${PROJECT_SOURCE_DIR}/examples/firmware)
 target_compile_definitions(bioquad_cf_m4f_replay PRIVATE CONFIG_CONTROLLER_OOT=1 BIOQUAD_OOT_SCALAR=float)
 target_link_libraries(bioquad_cf_m4f_replay PRIVATE bioquad_cf_firmware_pid_indi bioquad_simcore bioquad_warnings)

@@ -10,11 +10,12 @@ endif()
 set(BIOQUAD_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../.. CACHE PATH "the bioquad repository")
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
-include(${BIOQUAD_SOURCE_DIR}/src/sim/scenario_sources.cmake)
-list(TRANSFORM BIOQUAD_SCENARIO_SOURCES PREPEND ${BIOQUAD_SOURCE_DIR}/src/sim/)
+include(${BIOQUAD_SOURCE_DIR}/src/sim/scenario/sources.cmake)
+list(TRANSFORM BIOQUAD_SCENARIO_SOURCES PREPEND ${BIOQUAD_SOURCE_DIR}/src/sim/scenario/)
 add_executable(fuzz_scenario fuzz_scenario.cpp ${BIOQUAD_SCENARIO_SOURCES})
 target_compile_features(fuzz_scenario PRIVATE cxx_std_17)
-target_include_directories(fuzz_scenario PRIVATE ${BIOQUAD_SOURCE_DIR}/include ${BIOQUAD_SOURCE_DIR}/src/sim/include)
+target_include_directories(fuzz_scenario PRIVATE ${BIOQUAD_SOURCE_DIR}/include
+                           ${BIOQUAD_SOURCE_DIR}/src/sim/models/include ${BIOQUAD_SOURCE_DIR}/src/sim/scenario/include)
 target_link_libraries(fuzz_scenario PRIVATE Eigen3::Eigen)
 set(sanitizers -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
 target_compile_options(fuzz_scenario PRIVATE ${sanitizers} -g -O1 -fno-omit-frame-pointer -Wall -Wextra -Wpedantic -Werror

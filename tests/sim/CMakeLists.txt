@@ -19,7 +19,7 @@ target_compile_definitions(test_sim PRIVATE BIOQUAD_SIM_EXE="$<TARGET_FILE:bioqu
 add_dependencies(test_sim bioquad_sim bioquad_campaign)
 # The batched engine against the single-drone simulator (bioquad/sim/batch.hpp).
 bioquad_add_test(test_batch test_batch.cpp)
-target_link_libraries(test_batch PRIVATE bioquad_batch)
+target_link_libraries(test_batch PRIVATE bioquad_sim_batch)
 bioquad_lane_options(test_batch)
 
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
@@ -143,16 +143,20 @@ set_tests_properties(plot_undisturbed_bb-bsmc plot_disturbed_bb-bsmc plot_distur
 # The measurement tool behind docs/simulator.md still runs (a tiny sweep).
 add_test(NAME sim_cvode_bench_smoke COMMAND bioquad_cvode_bench --duration 0.01)
 
-# src/sim/serial_ops.cpp gives the same bits as SUNDIALS' own serial N_Vector operations.
+# src/sim/flight/serial_ops.cpp gives the same bits as SUNDIALS' own serial N_Vector operations.
 if(BIOQUAD_SIM_COMPILED_NVECTOR_OPS)
   bioquad_add_test(test_serial_ops test_serial_ops.cpp)
-  target_include_directories(test_serial_ops PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)
+  target_include_directories(test_serial_ops PRIVATE ${PROJECT_SOURCE_DIR}/src/sim/flight)
   target_link_libraries(test_serial_ops PRIVATE bioquad_simcore)
 endif()
 
 # No exception leaves a campaign's worker thread: its own executable, as it replaces operator new.
 bioquad_add_test(test_campaign_threads test_campaign_threads.cpp)
 target_link_libraries(test_campaign_threads PRIVATE bioquad_simcore)
+
+# The simulator's rooms (docs/architecture.md): each include in src/sim/ in its room or a room before it.
+add_test(NAME sim_rooms COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_rooms.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(sim_rooms PROPERTIES LABELS "no_asan")  # reads sources only
 
 # ctest starts the tests of highest COST first (a fresh clone has no timing record of its own): the
 # longest, weighted by their seconds on the 2-core machine (under the asan preset where they run there),

@@ -4,9 +4,9 @@
 // held-input right-hand side against the general one (plant_model.hpp).
 #include <gtest/gtest.h>
 
-#include "../../src/sim/held_disturbance.hpp"
-#include "../../src/sim/plant_model.hpp"
-#include "../../src/sim/smooth_disturbance.hpp"
+#include "../../src/sim/flight/held_disturbance.hpp"
+#include "../../src/sim/flight/plant_model.hpp"
+#include "../../src/sim/flight/smooth_disturbance.hpp"
 
 #include <algorithm>
 #include <cmath>

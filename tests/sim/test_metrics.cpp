@@ -4,7 +4,7 @@
 
 #include <bioquad/sim/metrics.hpp>
 
-#include "../../src/sim/safety_limits.hpp"
+#include <bioquad/sim/safety_limits.hpp>
 
 #include <algorithm>
 #include <cmath>

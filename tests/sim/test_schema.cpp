@@ -1,4 +1,4 @@
-// The scenario schema (src/sim/schema_tables.hpp, schema.hpp): every member of every parameter struct has
+// The scenario schema (src/sim/scenario/include/bioquad/sim/schema_tables.hpp, schema.hpp): every member of every parameter struct has
 // a row in its table, the numeric key paths resolve as the contract says, and a complete scenario file
 // reads back as the scenario it was written from.
 #include <gtest/gtest.h>
@@ -6,7 +6,7 @@
 #include <bioquad/sim/scenario_file.hpp>
 #include <bioquad/sim/schema.hpp>
 
-#include "../../src/sim/schema_tables.hpp"
+#include "../../src/sim/scenario/include/bioquad/sim/schema_tables.hpp"
 
 #include <set>
 #include <type_traits>

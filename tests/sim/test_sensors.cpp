@@ -1,4 +1,4 @@
-// IMU and position-sensor models (src/sim/sensors.cpp): rates, latency, noise, bias walk, seeds; and the
+// IMU and position-sensor models (src/sim/models/sensors.cpp): rates, latency, noise, bias walk, seeds; and the
 // noise engine (noise.hpp): MT19937-64 and Box-Muller against the standard library's engine, bit for bit.
 #include <gtest/gtest.h>
 

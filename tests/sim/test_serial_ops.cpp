@@ -1,4 +1,4 @@
-// src/sim/serial_ops.cpp against SUNDIALS' own serial N_Vector operations: for every operation it replaces,
+// src/sim/flight/serial_ops.cpp against SUNDIALS' own serial N_Vector operations: for every operation it replaces,
 // over random vectors, every special case of the library's code (a, b = +-1, a == +-b, aliased output)
 // and three lengths, the results must be the same bits. Built only with BIOQUAD_SIM_COMPILED_NVECTOR_OPS.
 #include <gtest/gtest.h>

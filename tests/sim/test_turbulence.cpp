@@ -1,4 +1,4 @@
-// Dryden turbulence (src/sim/turbulence.cpp): MIL-F-8785C intensities and scale lengths, the measured
+// Dryden turbulence (src/sim/models/turbulence.cpp): MIL-F-8785C intensities and scale lengths, the measured
 // spectrum and variance against the model within statistical bounds, determinism with a seed.
 #include <gtest/gtest.h>
 

@@ -2,8 +2,8 @@
 // Lane<double, 4> (lane.hpp, lane_pair.hpp), classical RK4 at a fixed step, threads over the groups.
 #include <bioquad/sim/batch.hpp>
 
-#include "../safety_limits.hpp"
-#include "../sensor_noise.hpp"
+#include <bioquad/sim/safety_limits.hpp>
+#include <bioquad/sim/sensor_noise.hpp>
 
 #include <bioquad/lane_pair.hpp>
 #include <bioquad/sim/text.hpp>

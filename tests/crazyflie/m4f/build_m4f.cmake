@@ -23,7 +23,8 @@ foreach(d modules/interface modules/interface/controller modules/interface/kalma
   list(APPEND flags -isystem ${fw}/${d})
 endforeach()
 set(cxx_flags ${flags} -std=c++17 -fno-exceptions -fno-rtti -fno-threadsafe-statics -DEIGEN_NO_MALLOC
-    -isystem ${EIGEN_DIR} -I${SOURCE_DIR}/include -I${SOURCE_DIR}/src/sim/include -I${SOURCE_DIR}/src/sim
+    -isystem ${EIGEN_DIR} -I${SOURCE_DIR}/include -I${SOURCE_DIR}/src/sim/models/include
+    -I${SOURCE_DIR}/src/sim/scenario/include
     -I${SOURCE_DIR}/examples/crazyflie -I${SOURCE_DIR}/examples/firmware -I${SOURCE_DIR}/tests/crazyflie/m4f)
 
 # object name | language | source

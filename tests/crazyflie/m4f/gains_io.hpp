@@ -1,12 +1,12 @@
 #pragma once
 // bioquad's [controller] gains as a flat list of floats, in the order of the schema's tables
-// (src/sim/schema_tables.hpp), then the loops' two divisors: the host recorder writes the crazyflie preset's
+// (bioquad/sim/schema_tables.hpp), then the loops' two divisors: the host recorder writes the crazyflie preset's
 // gains (scale_gains(), the rule the preset uses) this way, and the host and M4F replays read them back into
 // ControllerParams<float>. The schema's walk is generic in the struct it walks, so the same table serves
 // ControllerParams<double> and ControllerParams<float>: no gain is written twice, none by hand.
 #include <cstddef>
 
-#include "schema_tables.hpp"
+#include <bioquad/sim/schema_tables.hpp>
 
 namespace cf_replay {
 

@@ -9,8 +9,8 @@
 #include <bioquad/sim/input_limits.hpp>
 
 #include "ascii_guard.hpp"
-#include "schema_tables.hpp"
-#include "source_errors.hpp"
+#include <bioquad/sim/schema_tables.hpp>
+#include <bioquad/sim/source_errors.hpp>
 #include "toml_reader.hpp"
 
 #include <set>

@@ -5,7 +5,7 @@
 #include <bioquad/sim/scenario.hpp>
 #include <bioquad/sim/text.hpp>
 
-#include "schema_tables.hpp"
+#include <bioquad/sim/schema_tables.hpp>
 
 #include <cmath>
 #include <limits>

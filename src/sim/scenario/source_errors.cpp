@@ -1,4 +1,4 @@
-#include "source_errors.hpp"
+#include <bioquad/sim/source_errors.hpp>
 
 #include <algorithm>
 #include <cctype>

@@ -3,7 +3,7 @@
 #include <bioquad/sim/crazyflie_scenario.hpp>
 #include <bioquad/sim/scenario_file.hpp>
 
-#include "schema_tables.hpp"
+#include <bioquad/sim/schema_tables.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -3,7 +3,7 @@
 #include <bioquad/sim/escape.hpp>
 #include <bioquad/sim/external_controller.hpp>
 
-#include "schema_tables.hpp"
+#include <bioquad/sim/schema_tables.hpp>
 
 #include <array>
 #include <string>

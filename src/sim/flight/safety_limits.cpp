@@ -1,4 +1,4 @@
-#include "safety_limits.hpp"
+#include <bioquad/sim/safety_limits.hpp>
 
 #include <bioquad/sim/text.hpp>
 

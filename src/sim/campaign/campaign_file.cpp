@@ -9,7 +9,7 @@
 
 #include <bioquad/sim/schema.hpp>
 
-#include "source_errors.hpp"
+#include <bioquad/sim/source_errors.hpp>
 
 #include <toml++/toml.h>
 

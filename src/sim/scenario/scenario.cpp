@@ -3,7 +3,7 @@
 // Disturbances: disturbance.cpp.
 #include <bioquad/sim/scenario.hpp>
 
-#include "schema_tables.hpp"
+#include <bioquad/sim/schema_tables.hpp>
 
 #include <algorithm>
 #include <cmath>

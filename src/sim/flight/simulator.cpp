@@ -5,8 +5,8 @@
 #include "held_disturbance.hpp"
 #include "integrator.hpp"
 #include "onboard_estimator.hpp"
-#include "safety_limits.hpp"
-#include "sensor_noise.hpp"
+#include <bioquad/sim/safety_limits.hpp>
+#include <bioquad/sim/sensor_noise.hpp>
 
 #include <algorithm>
 #include <chrono>

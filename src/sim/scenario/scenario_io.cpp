@@ -3,7 +3,7 @@
 #include <bioquad/sim/scenario_file.hpp>
 #include <bioquad/sim/input_limits.hpp>
 
-#include "source_errors.hpp"
+#include <bioquad/sim/source_errors.hpp>
 
 #include <cerrno>
 #include <cstring>
