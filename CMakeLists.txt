@@ -12,7 +12,7 @@ option(BIOQUAD_BUILD_TESTS    "Build the bioquad unit tests"               ${bio
 option(BIOQUAD_BUILD_SIM      "Build the CVODE simulator and apps"         ${bioquad_IS_TOP})
 option(BIOQUAD_BUILD_EXAMPLES "Build the examples"                         ${bioquad_IS_TOP})
 # The measurement apps bioquad_cvode_bench and bioquad_integrator_bench (scripts/bench.sh, scripts/integrators.sh):
-# no test runs them, so the test command (scripts/test.sh) leaves them out.
+# ctest runs one smoke test of the first; the sanitizer build (CMakePresets.json, asan) leaves both out.
 option(BIOQUAD_BUILD_MEASUREMENT_APPS "Build the measurement apps (bioquad_cvode_bench, bioquad_integrator_bench)" ${bioquad_IS_TOP})
 option(BIOQUAD_INSTALL        "Generate install rules and package config"  ${bioquad_IS_TOP})
 option(BIOQUAD_WERROR         "Treat warnings as errors in bioquad's own targets" ${bioquad_IS_TOP})

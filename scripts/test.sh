@@ -30,7 +30,7 @@ cf=../shared/vendor/crazyflie-firmware; cf_args=(); [ -d "$cf" ] && cf_args=(-DF
 # The Python module is built once, by pip (scripts/install_python.sh), and its tests run on that install;
 # the benchmarks build in their own tree (scripts/bench.sh).
 cmake --preset release "${cf_args[@]}" -DBIOQUAD_BUILD_PYTHON=OFF -DBIOQUAD_PYTHON_TESTS_INSTALLED=ON \
-  -DBIOQUAD_BUILD_BENCHMARKS=OFF -DBIOQUAD_BUILD_MEASUREMENT_APPS=OFF
+  -DBIOQUAD_BUILD_BENCHMARKS=OFF
 cmake --build --preset release
 phase "release build"
 bash scripts/install_python.sh --wheel

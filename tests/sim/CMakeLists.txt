@@ -140,8 +140,10 @@ set_tests_properties(plot_script PROPERTIES SKIP_RETURN_CODE 77)
 set_tests_properties(plot_undisturbed_bb-bsmc plot_disturbed_bb-bsmc plot_disturbed_overlay plot_script
                      campaign_slice_report PROPERTIES LABELS "no_asan")
 
-# The measurement tool behind docs/simulator.md still runs (a tiny sweep).
-add_test(NAME sim_cvode_bench_smoke COMMAND bioquad_cvode_bench --duration 0.01)
+# The measurement tool behind docs/simulator.md still runs (a tiny sweep); not in a build without it (asan).
+if(TARGET bioquad_cvode_bench)
+  add_test(NAME sim_cvode_bench_smoke COMMAND bioquad_cvode_bench --duration 0.01)
+endif()
 
 # src/sim/flight/serial_ops.cpp gives the same bits as SUNDIALS' own serial N_Vector operations.
 if(BIOQUAD_SIM_COMPILED_NVECTOR_OPS)
