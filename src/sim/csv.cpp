@@ -159,48 +159,77 @@ template <typename T> void write_table(Metadata& m, const std::string& prefix, c
   schema::Schema<T>::fields(f, x);
 }
 
-void write_reference(Metadata& m, const ReferenceVariant& r) {
-  if (const auto* helix = std::get_if<Helix<double>>(&r)) {
-    m("reference", "", "helix");
-    write_table(m, "reference.", *helix);
-  } else if (const auto* hover = std::get_if<Hover<double>>(&r)) {
-    m("reference", "", "hover");
-    write_table(m, "reference.", *hover);
-  } else if (const auto* step = std::get_if<Step>(&r)) {
-    m("reference", "", "step");
-    write_table(m, "reference.", *step);
-  } else {
-    const auto& w = std::get<Waypoints>(r);
-    m("reference", "", "waypoints");
-    write_table(m, "reference.", schema::WaypointsFile{w.psi_rad(), w.waypoints()});
-  }
-}
+/// Writes the sections (schema::scenario_sections) of one metadata rank (Section::metadata_rank): the
+/// metadata keeps the order its files have always had, which is not the order of a scenario file.
+class MetadataSections {
+ public:
+  MetadataSections(Metadata& m, int rank, const Scenario& s) : m_(m), rank_(rank), s_(s) {}
+  bool later = false;  ///< a section of a higher rank exists
 
-/// Wind and drag ("none" when off), the estimator, and with one its sensors and gains.
-void write_air_and_sensors(Metadata& m, const Scenario& s) {
-  if (s.wind.severity == TurbulenceSeverity::none && s.wind.mean_W.isZero(0)) m("wind", "", "none");
-  else write_table(m, "wind.", s.wind);
-  if (s.drag.enabled()) write_table(m, "drag.", s.drag);
-  else m("drag", "", "none");
-  {
-    MetadataFields top(m, "");
-    schema::estimator_fields(top, s);
+  // Keys of Scenario itself are written at the metadata's top level, the integrator's too (by their
+  // output names: `integrator` is the method), substeps for rk4 only (the one method that reads it).
+  template <typename Fields> void section(const schema::Section& sec, schema::ScenarioKeys<Fields, const Scenario> k) {
+    if (!mine(sec)) return;
+    MetadataFields top(m_, "");
+    if constexpr (std::is_same_v<Fields, schema::IntegratorKeys>) Fields::fields(top, k.s, k.s.method == Method::rk4);
+    else Fields::fields(top, k.s);
   }
-  if (s.estimator == EstimatorKind::truth) return;
-  write_table(m, "imu.", s.imu);
-  write_table(m, "position_sensor.", s.position_sensor);
-  write_table(m, "estimator_gains.", s.estimator_gains);
-}
+  void section(const schema::Section& sec, schema::ControllerSection<const Scenario> c) {
+    if (!mine(sec)) return;
+    if (c.s.loop_rates.position_rate_hz || c.s.loop_rates.attitude_rate_hz)  // absent: CSVs as before the keys existed
+      write_table(m_, sec.prefix(), c.s.loop_rates);
+    MetadataFields controller(m_, sec.prefix(), c.s.kind);  // the tables the pair reads only
+    schema::Schema<ControllerParams<double>>::fields(controller, c.s.controller);
+  }
+  void section(const schema::Section& sec, const ReferenceVariant& r) {
+    if (!mine(sec)) return;
+    const std::string p = sec.prefix();
+    if (const auto* helix = std::get_if<Helix<double>>(&r)) {
+      m_(sec.key, "", "helix");
+      write_table(m_, p, *helix);
+    } else if (const auto* hover = std::get_if<Hover<double>>(&r)) {
+      m_(sec.key, "", "hover");
+      write_table(m_, p, *hover);
+    } else if (const auto* step = std::get_if<Step>(&r)) {
+      m_(sec.key, "", "step");
+      write_table(m_, p, *step);
+    } else {
+      const auto& w = std::get<Waypoints>(r);
+      m_(sec.key, "", "waypoints");
+      write_table(m_, p, schema::WaypointsFile{w.psi_rad(), w.waypoints()});
+    }
+  }
+  /// Each disturbance term as one line (Disturbance::describe()).
+  void section(const schema::Section& sec, const Disturbances& d) {
+    if (!mine(sec)) return;
+    Describe terms{m_, sec.prefix()};
+    schema::Schema<Disturbances>::fields(terms, d);
+  }
+  template <typename T> void section(const schema::Section& sec, schema::OptionalSection<const T> o) {
+    if (!mine(sec)) return;
+    if (o.member) write_table(m_, sec.prefix(), *o.member);
+    else m_(sec.key, "", "none");
+  }
+  template <typename T> void section(const schema::Section& sec, const T& x) {
+    if (!mine(sec)) return;
+    if (schema::section_off(x)) m_(sec.key, "", "none");
+    else write_table(m_, sec.prefix(), x);
+  }
 
-/// Noise and motor lag ("none" when absent) and the safety limits ("none" for each limit not set).
-void write_options(Metadata& m, const Scenario& s) {
-  if (s.noise) write_table(m, "noise.", *s.noise);
-  else m("noise", "", "none");
-  if (s.motor) write_table(m, "motor.", *s.motor);
-  else m("motor", "", "none");
-  write_table(m, "limits.", s.limits);
-  write_air_and_sensors(m, s);
-}
+ private:
+  struct Describe {
+    Metadata& m;
+    std::string prefix;
+    void table(const schema::Key& k, const Disturbance& d) { m("", prefix + k.name, d.describe()); }
+  };
+  bool mine(const schema::Section& sec) {
+    later = later || sec.metadata_rank > rank_;
+    return sec.metadata_rank == rank_ && (sec.read_by == schema::ReadBy::every_run || s_.estimator != EstimatorKind::truth);
+  }
+  Metadata& m_;
+  int rank_;
+  const Scenario& s_;
+};
 
 }  // namespace
 
@@ -222,22 +251,11 @@ void write_metadata(BufferedWriter& out, const Scenario& s) {
   m("", "bioquad_version", BIOQUAD_VERSION_STRING);
   m("", "scenario", s.name);
   m("", "controller", scenario_controller_name(s));
-  {
-    MetadataFields top(m, "");
-    schema::run_settings(top, s);
+  for (int rank = 0;; ++rank) {
+    MetadataSections sections(m, rank, s);
+    schema::scenario_sections(sections, s);
+    if (!sections.later) break;
   }
-  m("", "disturbance.force_W", s.disturbance.force_W.describe());
-  m("", "disturbance.torque_B", s.disturbance.torque_B.describe());
-  write_reference(m, s.reference);
-  write_table(m, "initial_state.", s.initial_state);
-  write_table(m, "vehicle.", s.vehicle);
-  if (s.loop_rates.position_rate_hz || s.loop_rates.attitude_rate_hz)  // absent: CSVs as before the keys existed
-    write_table(m, "controller.", s.loop_rates);
-  {
-    MetadataFields controller(m, "controller.", s.kind);
-    schema::Schema<ControllerParams<double>>::fields(controller, s.controller);
-  }
-  write_options(m, s);
 }
 
 CsvWriter::CsvWriter(BufferedWriter& out, const Scenario& s) : out_(out), decimation_(log_decimation(s)) {

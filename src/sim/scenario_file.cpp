@@ -181,48 +181,54 @@ constexpr std::pair<std::string_view, std::string_view> moved_in_version_2[] = {
                         std::to_string(version)};
 }
 
+/// Reads each section of the schema (schema::scenario_sections) from the file's root table.
+class SectionReader {
+ public:
+  explicit SectionReader(TableReader& root) : root_(root) {}
+
+  template <typename Fields> void section(const schema::Section& sec, schema::ScenarioKeys<Fields, Scenario> k) {
+    if (*sec.key == '\0') {
+      Reader r(root_);
+      Fields::fields(r, k.s);
+    } else if (auto t = root_.table(sec.key)) {
+      Reader r(*t);
+      Fields::fields(r, k.s);
+      t->done();
+    }
+  }
+  void section(const schema::Section& sec, schema::ControllerSection<Scenario> c) {
+    c.s.controller.model = c.s.vehicle;  // the controller's model is the plant unless [controller.model] says otherwise
+    if (auto t = root_.table(sec.key)) read_controller(*t, c.s);
+  }
+  void section(const schema::Section& sec, ReferenceVariant& r) {
+    auto t = root_.table(sec.key);
+    if (!t) root_.missing(sec.key);
+    r = read_reference(*t);
+  }
+  template <typename T> void section(const schema::Section& sec, schema::OptionalSection<T> o) {
+    if (auto t = root_.table(sec.key)) {
+      T x = o.defaults;
+      Reader::read(*t, x);
+      o.member = x;
+    }
+  }
+  template <typename T> void section(const schema::Section& sec, T& x) {
+    if (auto t = root_.table(sec.key)) Reader::read(*t, x);
+  }
+
+ private:
+  TableReader& root_;
+};
+
 void read_scenario(const toml::table& file, TableReader& root, Scenario& s) {
   long long version = 0;
   if (!root.integer("schema_version", version)) root.missing("schema_version");
   if (version != scenario_schema_version) refuse_version(file, *file.get("schema_version"), version);
   root.text("name", s.name);
   root.text("description", s.description);
-  {
-    Reader r(root);
-    schema::preset_fields(r, s);  // applied before anything else by parse_scenario; read here to check it
-    schema::timing_fields(r, s);
-  }
-  if (auto t = root.table("integrator")) {
-    Reader r(*t);
-    schema::integrator_fields(r, s);
-    t->done();
-  }
-  if (auto t = root.table("vehicle")) Reader::read(*t, s.vehicle);
-  s.controller.model = s.vehicle;  // the controller's model is the plant unless [controller.model] says otherwise
-  if (auto t = root.table("controller")) read_controller(*t, s);
-  if (auto t = root.table("initial_state")) Reader::read(*t, s.initial_state);
-  auto reference = root.table("reference");
-  if (!reference) root.missing("reference");
-  s.reference = read_reference(*reference);
-  if (auto t = root.table("disturbance")) Reader::read(*t, s.disturbance);
-  if (auto t = root.table("noise")) Reader::read(*t, s.noise.emplace());
-  if (auto t = root.table("motor")) {
-    MotorLag m;
-    // Unless given, the rotors start at the plant's hover speed (the vehicle starts trimmed).
-    m.initial_speed_radps = Vec4<double>::Constant(s.vehicle.hover_rotor_speed());
-    Reader::read(*t, m);
-    s.motor = m;
-  }
-  if (auto t = root.table("limits")) Reader::read(*t, s.limits);
-  {
-    Reader r(root);
-    schema::estimator_fields(r, s);
-  }
-  if (auto t = root.table("wind")) Reader::read(*t, s.wind);
-  if (auto t = root.table("drag")) Reader::read(*t, s.drag);
-  if (auto t = root.table("imu")) Reader::read(*t, s.imu);
-  if (auto t = root.table("position_sensor")) Reader::read(*t, s.position_sensor);
-  if (auto t = root.table("estimator_gains")) Reader::read(*t, s.estimator_gains);
+  // the preset is applied before anything else by parse_scenario; its section reads it here to check it
+  SectionReader sections(root);
+  schema::scenario_sections(sections, s);
   root.done();
 }
 

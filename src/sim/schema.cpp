@@ -81,36 +81,38 @@ template <typename T> void collect(std::vector<Entry>& out, const std::string& p
 /// which write_back() moves into s.
 class Index {
  public:
-  explicit Index(Scenario& s) : s_(s) {
-    collect_timing();
-    collect(entries_, "vehicle.", s.vehicle);
-    collect(entries_, "controller.", s.loop_rates);
-    collect(entries_, "controller.", s.controller);
-    collect(entries_, "initial_state.", s.initial_state);
-    if (auto* helix = std::get_if<Helix<double>>(&s.reference)) collect(entries_, "reference.", *helix);
-    else if (auto* hover = std::get_if<Hover<double>>(&s.reference)) collect(entries_, "reference.", *hover);
-    else if (auto* step = std::get_if<Step>(&s.reference)) collect(entries_, "reference.", *step);
-    else {
-      const auto& w = std::get<Waypoints>(s.reference);
-      waypoints_ = WaypointsFile{w.psi_rad(), w.waypoints()};
-      collect(entries_, "reference.", *waypoints_);
-    }
-    collect(entries_, "disturbance.", s.disturbance);
-    noise_ = s.noise.value_or(SensorNoise{});
-    collect(entries_, "noise.", noise_);
-    if (s.motor) {
-      motor_ = *s.motor;
-    } else {
-      motor_.initial_speed_radps = Vec4<double>::Constant(s.vehicle.hover_rotor_speed());
-    }
-    collect(entries_, "motor.", motor_);
-    collect(entries_, "limits.", s.limits);
-    collect(entries_, "wind.", s.wind);
-    collect(entries_, "drag.", s.drag);
-    collect(entries_, "imu.", s.imu);
-    collect(entries_, "position_sensor.", s.position_sensor);
-    collect(entries_, "estimator_gains.", s.estimator_gains);
+  explicit Index(Scenario& s) : s_(s) { schema::scenario_sections(*this, s); }
+
+  // The sections (schema::scenario_sections): each one's numeric keys under its prefix.
+  template <typename Fields> void section(const schema::Section& sec, schema::ScenarioKeys<Fields, Scenario> k) {
+    Collect c(entries_, sec.prefix());
+    Fields::fields(c, k.s);
   }
+  void section(const schema::Section& sec, schema::ControllerSection<Scenario> c) {
+    collect(entries_, sec.prefix(), c.s.loop_rates);
+    collect(entries_, sec.prefix(), c.s.controller);
+  }
+  void section(const schema::Section& sec, ReferenceVariant& r) {
+    if (auto* helix = std::get_if<Helix<double>>(&r)) collect(entries_, sec.prefix(), *helix);
+    else if (auto* hover = std::get_if<Hover<double>>(&r)) collect(entries_, sec.prefix(), *hover);
+    else if (auto* step = std::get_if<Step>(&r)) collect(entries_, sec.prefix(), *step);
+    else {
+      const auto& w = std::get<Waypoints>(r);
+      waypoints_ = WaypointsFile{w.psi_rad(), w.waypoints()};
+      collect(entries_, sec.prefix(), *waypoints_);
+    }
+  }
+  /// An optional section's keys point into a stand-in (its defaults when the scenario lacks it), which
+  /// write_back() moves into the scenario.
+  void section(const schema::Section& sec, schema::OptionalSection<SensorNoise> o) {
+    noise_ = o.member.value_or(o.defaults);
+    collect(entries_, sec.prefix(), noise_);
+  }
+  void section(const schema::Section& sec, schema::OptionalSection<MotorLag> o) {
+    motor_ = o.member.value_or(o.defaults);
+    collect(entries_, sec.prefix(), motor_);
+  }
+  template <typename T> void section(const schema::Section& sec, T& x) { collect(entries_, sec.prefix(), x); }
 
   const std::vector<Entry>& entries() const noexcept { return entries_; }
 
@@ -168,13 +170,6 @@ class Index {
     const char* b = static_cast<const char*>(begin);
     return p >= b && p < b + size;
   }
-  void collect_timing() {
-    Collect top(entries_, "");
-    schema::timing_fields(top, s_);
-    Collect integrator(entries_, "integrator.");
-    schema::integrator_fields(integrator, s_);
-  }
-
   Scenario& s_;
   std::vector<Entry> entries_;
   std::optional<WaypointsFile> waypoints_;
@@ -267,60 +262,85 @@ template <typename T> std::string rows_of(const T& x, const std::string& prefix 
   return out;
 }
 
+/// The key table of one section of docs/scenarios.md (schema::scenario_sections): "top" gathers the
+/// sections at the file's top level; the others are named by their key.
+class DocTables {
+ public:
+  explicit DocTables(std::string name) : name_(std::move(name)) {}
+  std::optional<std::string> out;
+
+  template <typename Fields> void section(const schema::Section& sec, schema::ScenarioKeys<Fields, const Scenario> k) {
+    if (name_ != (*sec.key == '\0' ? "top" : sec.key)) return;
+    if (!out) out = std::string(table_head) + (*sec.key == '\0' ? top_rows() : "");
+    Rows r(*out, "");
+    Fields::fields(r, k.s);
+  }
+  void section(const schema::Section& sec, schema::ControllerSection<const Scenario> c) {
+    if (name_ != sec.key) return;
+    out = std::string(table_head) + "| `name` |  | \"" + std::string(controller_name(c.s.kind)) +
+          "\" | a name of `bioquad::controller_kinds` (`bioquad_sim --list`) | the controller pair |\n";
+    Rows r(*out, "");
+    Schema<LoopRates>::fields(r, c.s.loop_rates);
+    Schema<ControllerParams<double>>::fields(r, c.s.controller);
+  }
+  /// [reference] has one table per kind (reference.helix, ...), [disturbance] one for its two terms'
+  /// common keys: written by key_table() below.
+  void section(const schema::Section&, const ReferenceVariant&) {}
+  void section(const schema::Section& sec, const Disturbances&) {
+    if (name_ == sec.key) out = rows_of(Disturbance{});
+  }
+  template <typename T> void section(const schema::Section& sec, schema::OptionalSection<const T> o) {
+    if (name_ == sec.key) out = rows_of(o.defaults);
+  }
+  template <typename T> void section(const schema::Section& sec, const T& x) {
+    if (name_ == sec.key) out = rows_of(x);
+  }
+
+ private:
+  /// The keys of the top level that are no section's: the file's own.
+  static std::string top_rows() {
+    return "| `schema_version` |  | required | " + std::to_string(scenario_schema_version) +
+           " | the schema of this file |\n"
+           "| `name` |  | the file name without `.toml` | a string | CSV metadata `scenario`, the summary |\n"
+           "| `description` |  | \"\" | a string | one line, shown by `--list` for the built-ins |\n";
+  }
+  std::string name_;
+};
+
 std::optional<std::string> key_table(const std::string& name) {
   const Scenario d = default_scenario("NAME");
-  if (name == "top") {
-    std::string out = table_head;
-    out += "| `schema_version` |  | required | " + std::to_string(scenario_schema_version) +
-           " | the schema of this file |\n";
-    out += "| `name` |  | the file name without `.toml` | a string | CSV metadata `scenario`, the summary |\n";
-    out += "| `description` |  | \"\" | a string | one line, shown by `--list` for the built-ins |\n";
-    Rows r(out, "");
-    schema::preset_fields(r, d);
-    schema::timing_fields(r, d);
-    schema::estimator_fields(r, d);
-    return out;
-  }
-  if (name == "integrator") {
-    std::string out = table_head;
-    Rows r(out, "");
-    schema::integrator_fields(r, d);
-    return out;
-  }
-  if (name == "vehicle") return rows_of(d.vehicle);
-  if (name == "controller") {
-    std::string out = table_head;
-    out += "| `name` |  | \"" + std::string(controller_name(d.kind)) +
-           "\" | a name of `bioquad::controller_kinds` (`bioquad_sim --list`) | the controller pair |\n";
-    Rows r(out, "");
-    Schema<LoopRates>::fields(r, d.loop_rates);
-    Schema<ControllerParams<double>>::fields(r, d.controller);
-    return out;
-  }
-  if (name == "initial_state") return rows_of(d.initial_state);
+  DocTables tables(name);
+  schema::scenario_sections(tables, d);
+  if (tables.out) return tables.out;
+  // the tables inside a section: each reference kind, a row of the arrays of tables
   if (name == "reference.helix") return rows_of(Helix<double>{});
   if (name == "reference.hover") return rows_of(Hover<double>{});
   if (name == "reference.step") return rows_of(Step{});
   if (name == "reference.waypoints") return rows_of(WaypointsFile{});
   if (name == "reference.waypoints.row") return rows_of(Waypoint{});
-  if (name == "disturbance") return rows_of(Disturbance{});
   if (name == "disturbance.steps") return rows_of(DisturbanceStep{});
   if (name == "disturbance.sinusoids") return rows_of(DisturbanceSinusoid{});
   if (name == "disturbance.gusts") return rows_of(DisturbanceGust{});
-  if (name == "noise") return rows_of(SensorNoise{});
-  if (name == "motor") {
-    MotorLag m;
-    m.initial_speed_radps = Vec4<double>::Constant(d.vehicle.hover_rotor_speed());
-    return rows_of(m);
-  }
-  if (name == "limits") return rows_of(d.limits);
-  if (name == "wind") return rows_of(d.wind);
-  if (name == "drag") return rows_of(d.drag);
-  if (name == "imu") return rows_of(d.imu);
-  if (name == "position_sensor") return rows_of(d.position_sensor);
-  if (name == "estimator_gains") return rows_of(d.estimator_gains);
   return std::nullopt;
 }
+
+/// The sections (by their doc table's name: "top" for the top level) that doc has no table for.
+class Undocumented {
+ public:
+  explicit Undocumented(const std::string& doc) : doc_(doc) {}
+  std::vector<std::string> missing;
+  template <typename M> void section(const schema::Section& sec, const M&) {
+    const std::string name = *sec.key == '\0' ? "top" : sec.key;
+    // a section is documented by its own table or by tables of its parts ("reference.helix")
+    if (doc_.find("<!-- schema:" + name + " -->") == std::string::npos &&
+        doc_.find("<!-- schema:" + name + ".") == std::string::npos &&
+        (missing.empty() || missing.back() != name))
+      missing.push_back(name);
+  }
+
+ private:
+  const std::string& doc_;
+};
 
 // ---------------------------------------------------------------------------------------------------
 // The complete scenario file
@@ -359,7 +379,7 @@ class TomlWriter {
   void count(const Key& k, int n) { line(k, std::to_string(n)); }
   template <typename T> void table(const Key& k, const T& sub) {
     const std::string name = table_.empty() ? std::string(k.name) : table_ + "." + k.name;
-    const std::string comment = k.description;
+    const std::string comment = comment_of(k);
     later_.push_back([this, name, comment, &sub] {
       out_ += "\n[" + name + "]  # " + comment + "\n";
       TomlWriter child(out_, name);
@@ -396,11 +416,10 @@ class TomlWriter {
     std::string& out_;
   };
 
-  void line(const Key& k, const std::string& value) {
-    out_ += std::string(k.name) + " = " + value;
-    std::string comment = k.unit[0] != '\0' ? std::string("[") + k.unit + "] " : "";
-    comment += k.description;
-    out_ += "  # " + comment + "\n";
+  void line(const Key& k, const std::string& value) { out_ += std::string(k.name) + " = " + value + "  # " + comment_of(k) + "\n"; }
+  /// A key's comment, of a line or of a [table] header: "[unit] description".
+  static std::string comment_of(const Key& k) {
+    return (k.unit[0] != '\0' ? std::string("[") + k.unit + "] " : std::string()) + k.description;
   }
   std::string& out_;
   std::string table_;
@@ -521,69 +540,92 @@ std::optional<std::string> regenerate_key_tables(const std::string& doc, std::st
     out += doc.substr(at, name_end + 4 - at) + "\n" + *table;
     at = end;
   }
+  const Scenario d = default_scenario("NAME");
+  Undocumented undocumented(doc);
+  schema::scenario_sections(undocumented, d);
+  if (!undocumented.missing.empty()) {
+    if (error) *error = "no schema table for the section '" + undocumented.missing.front() + "' (<!-- schema:" +
+                        undocumented.missing.front() + " --> ... <!-- /schema -->)";
+    return std::nullopt;
+  }
   return out + doc.substr(at);
 }
+
+namespace {
+
+/// Writes each section (schema::scenario_sections) as TOML: the top-level keys first (TOML puts them
+/// before any [table]), then each table under its header.
+class TomlSections {
+ public:
+  TomlSections(std::string& out, bool top) : out_(out), top_(top) {}
+
+  template <typename Fields> void section(const schema::Section& sec, schema::ScenarioKeys<Fields, const Scenario> k) {
+    if (top_ != (*sec.key == '\0')) return;
+    if (!top_) out_ += "\n[" + std::string(sec.key) + "]  # " + sec.comment + "\n";
+    TomlWriter w(out_, sec.key);
+    Fields::fields(w, k.s);
+  }
+  void section(const schema::Section& sec, schema::ControllerSection<const Scenario> c) {
+    if (top_) return;
+    out_ += "\n[" + std::string(sec.key) + "]  # " + sec.comment + "\n";
+    out_ += "name = " + quoted(scenario_controller_name(c.s)) + "\n";
+    TomlWriter w(out_, sec.key);
+    Schema<LoopRates>::fields(w, c.s.loop_rates);
+    Schema<ControllerParams<double>>::fields(w, c.s.controller);
+    w.flush();
+  }
+  void section(const schema::Section& sec, const ReferenceVariant& r) {
+    if (top_) return;
+    out_ += "\n[" + std::string(sec.key) + "]\n";
+    TomlWriter w(out_, sec.key);
+    if (const auto* helix = std::get_if<Helix<double>>(&r)) {
+      out_ += "kind = \"helix\"\n";
+      Schema<Helix<double>>::fields(w, *helix);
+    } else if (const auto* hover = std::get_if<Hover<double>>(&r)) {
+      out_ += "kind = \"hover\"\n";
+      Schema<Hover<double>>::fields(w, *hover);
+    } else if (const auto* step = std::get_if<Step>(&r)) {
+      out_ += "kind = \"step\"\n";
+      Schema<Step>::fields(w, *step);
+    } else {
+      const auto& wp = std::get<Waypoints>(r);
+      out_ += "kind = \"waypoints\"\n";
+      const WaypointsFile file{wp.psi_rad(), wp.waypoints()};
+      Schema<WaypointsFile>::fields(w, file);
+    }
+  }
+  /// [disturbance] has no keys of its own: its two terms' tables only.
+  void section(const schema::Section& sec, const Disturbances& d) {
+    if (top_) return;
+    TomlWriter w(out_, sec.key);
+    Schema<Disturbances>::fields(w, d);
+    w.flush();
+  }
+  template <typename T> void section(const schema::Section& sec, schema::OptionalSection<const T> o) {
+    if (top_) return;
+    if (o.member) table(sec, *o.member);
+    else out_ += "\n# no [" + std::string(sec.key) + "]: " + sec.absent + "\n";
+  }
+  template <typename T> void section(const schema::Section& sec, const T& x) {
+    if (!top_) table(sec, x);
+  }
+
+ private:
+  template <typename T> void table(const schema::Section& sec, const T& x) { toml_table(out_, sec.key, sec.comment, x); }
+  std::string& out_;
+  bool top_;
+};
+
+}  // namespace
 
 std::string scenario_toml(const Scenario& s) {
   std::string out = "# bioquad_sim scenario (docs/scenarios.md): every key of the schema, with its unit and meaning\n";
   out += "schema_version = " + std::to_string(scenario_schema_version) + "\n";
   out += "name = " + quoted(s.name) + "\n";
   out += "description = " + quoted(s.description) + "\n";
-  {
-    TomlWriter top(out, "");
-    schema::preset_fields(top, s);
-    schema::timing_fields(top, s);
-    schema::estimator_fields(top, s);
-  }
-  out += "\n[integrator]  # CVODE (docs/simulator.md, \"Integrator\")\n";
-  {
-    TomlWriter w(out, "integrator");
-    schema::integrator_fields(w, s);
-  }
-  toml_table(out, "vehicle", "the plant, [P] Table 1", s.vehicle);
-  out += "\n[controller]  # the pair and its parameters; [controller.model] is the controller's model of the plant\n";
-  out += "name = " + quoted(scenario_controller_name(s)) + "\n";
-  {
-    TomlWriter w(out, "controller");
-    Schema<LoopRates>::fields(w, s.loop_rates);
-    Schema<ControllerParams<double>>::fields(w, s.controller);
-    w.flush();
-  }
-  toml_table(out, "initial_state", "the plant's state at t = 0", s.initial_state);
-  out += "\n[reference]\n";
-  if (const auto* helix = std::get_if<Helix<double>>(&s.reference)) {
-    out += "kind = \"helix\"\n";
-    TomlWriter w(out, "reference");
-    Schema<Helix<double>>::fields(w, *helix);
-  } else if (const auto* hover = std::get_if<Hover<double>>(&s.reference)) {
-    out += "kind = \"hover\"\n";
-    TomlWriter w(out, "reference");
-    Schema<Hover<double>>::fields(w, *hover);
-  } else if (const auto* step = std::get_if<Step>(&s.reference)) {
-    out += "kind = \"step\"\n";
-    TomlWriter w(out, "reference");
-    Schema<Step>::fields(w, *step);
-  } else {
-    const auto& wp = std::get<Waypoints>(s.reference);
-    out += "kind = \"waypoints\"\n";
-    TomlWriter w(out, "reference");
-    const WaypointsFile file{wp.psi_rad(), wp.waypoints()};
-    Schema<WaypointsFile>::fields(w, file);
-  }
-  toml_table(out, "disturbance.force_W", "the force dv of [P] Eq. (1) [N], world frame", s.disturbance.force_W);
-  toml_table(out, "disturbance.torque_B", "the moment M_d [N m], body frame", s.disturbance.torque_B);
-  if (s.noise) toml_table(out, "noise", "seeded sensor noise", *s.noise);
-  else out += "\n# no [noise]: the controller measures the exact state\n";
-  if (s.motor) toml_table(out, "motor", "first-order rotor dynamics", *s.motor);
-  else out += "\n# no [motor]: the rotors follow their commands at once\n";
-  toml_table(out, "limits", "safety limits; absent: no limit", s.limits);
-  toml_table(out, "wind", "mean wind and Dryden turbulence; it acts through [drag] only", s.wind);
-  toml_table(out, "drag", "rotor and body drag on the air-relative velocity; 0: none", s.drag);
-  toml_table(out, "imu", "the IMU (read with estimator = \"complementary\")", s.imu);
-  toml_table(out, "position_sensor", "the position sensor (read with estimator = \"complementary\")",
-             s.position_sensor);
-  toml_table(out, "estimator_gains", "the estimator's gains (read with estimator = \"complementary\")",
-             s.estimator_gains);
+  TomlSections top(out, true), tables(out, false);
+  schema::scenario_sections(top, s);
+  schema::scenario_sections(tables, s);
   return out;
 }
 

@@ -21,7 +21,10 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <string>
 #include <string_view>
+#include <type_traits>
 
 namespace bioquad::sim::schema {
 
@@ -606,6 +609,101 @@ template <typename V, typename S> void run_settings(V& v, S& s) {
   integrator_fields(v, s, s.method == Method::rk4);
 }
 
+// ---------------------------------------------------------------------------------------------------
+// The scenario's sections
+// ---------------------------------------------------------------------------------------------------
+/// Which runs read a section: the CSV metadata writes a section only for the runs that read it.
+enum class ReadBy { every_run, estimator };  ///< estimator: only with estimator = "complementary"
+
+/// One section of a scenario file: a [table], or keys at the file's top level (key "").
+struct Section {
+  const char* key;       ///< its TOML table ("" for keys at the top level), the prefix of its key paths
+  const char* comment;   ///< one line: what it is (its header's comment in --dump-scenario)
+  int metadata_rank;     ///< its place in the CSV metadata, which keeps its historical order; -1: not written
+  ReadBy read_by = ReadBy::every_run;
+  const char* absent = nullptr;  ///< for a section a scenario may lack: what a run without it does
+  /// The prefix of its key paths: "vehicle." or "" at the top level.
+  std::string prefix() const { return *key == '\0' ? std::string() : std::string(key) + "."; }
+};
+
+/// Keys that are members of Scenario itself, read through one of the fields functions above.
+template <typename Fields, typename S> struct ScenarioKeys { S& s; };
+struct PresetKeys {
+  template <typename V, typename S> static void fields(V& v, S& s) { preset_fields(v, s); }
+};
+struct TimingKeys {
+  template <typename V, typename S> static void fields(V& v, S& s) { timing_fields(v, s); }
+};
+struct IntegratorKeys {
+  template <typename V, typename S> static void fields(V& v, S& s, bool with_substeps = true) {
+    integrator_fields(v, s, with_substeps);
+  }
+};
+struct EstimatorKeys {
+  template <typename V, typename S> static void fields(V& v, S& s) { estimator_fields(v, s); }
+};
+template <typename Fields, typename S> ScenarioKeys<Fields, S> keys(S& s) { return {s}; }
+
+/// [controller]: the pair's name, the loops' rates and the parameter tables (Schema<LoopRates>, then
+/// Schema<ControllerParams>).
+template <typename S> struct ControllerSection { S& s; };
+
+/// A section a scenario may lack (std::optional), with what its keys default to when a file gives it.
+template <typename T> struct OptionalSection {
+  std::optional<T>& member;  ///< const for the writers
+  T defaults;
+};
+template <typename T> struct OptionalSection<const T> {
+  const std::optional<T>& member;
+  T defaults;
+};
+
+/// [motor]'s defaults: unless given, the rotors start at the plant's hover speed (the vehicle starts trimmed).
+inline MotorLag motor_defaults(const VehicleParams<double>& plant) {
+  MotorLag m;
+  m.initial_speed_radps = Vec4<double>::Constant(plant.hover_rotor_speed());
+  return m;
+}
+
+/// Whether a section is off (the CSV metadata then writes `key=none`): only the wind and the drag can be.
+inline bool section_off(const WindParams& w) { return w.severity == TurbulenceSeverity::none && w.mean_W.isZero(0); }
+inline bool section_off(const AeroParams<double>& a) { return !a.enabled(); }
+template <typename T> bool section_off(const T&) { return false; }
+
+template <typename T, typename S> using Member = std::conditional_t<std::is_const_v<S>, const T, T>;
+
+/// Every section of a scenario file, in the order the loader reads them (its "unknown key" message lists
+/// them so): v.section(Section, member) once per section, where member is a table's struct, a
+/// ScenarioKeys<...>, a ControllerSection, the ReferenceVariant or an OptionalSection. The loader,
+/// validate(), the numeric key paths, --dump-scenario, the CSV metadata and docs/scenarios.md walk this.
+template <typename V, typename S> void scenario_sections(V& v, S& s) {
+  v.section(Section{"", "the file's top level: what its keys default to", -1}, keys<PresetKeys>(s));
+  v.section(Section{"", "the file's top level: the run's timing", 0}, keys<TimingKeys>(s));
+  v.section(Section{"integrator", "CVODE (docs/simulator.md, \"Integrator\")", 1}, keys<IntegratorKeys>(s));
+  v.section(Section{"vehicle", "the plant, [P] Table 1", 5}, s.vehicle);
+  v.section(Section{"controller",
+                    "the pair and its parameters; [controller.model] is the controller's model of the plant", 6},
+            ControllerSection<S>{s});
+  v.section(Section{"initial_state", "the plant's state at t = 0", 4}, s.initial_state);
+  v.section(Section{"reference", "the reference the controller tracks (required)", 3}, s.reference);
+  v.section(Section{"disturbance", "forces and moments on the plant", 2}, s.disturbance);
+  v.section(Section{"noise", "seeded sensor noise", 7, ReadBy::every_run, "the controller measures the exact state"},
+            OptionalSection<Member<SensorNoise, S>>{s.noise, SensorNoise{}});
+  v.section(Section{"motor", "first-order rotor dynamics", 8, ReadBy::every_run,
+                    "the rotors follow their commands at once"},
+            OptionalSection<Member<MotorLag, S>>{s.motor, motor_defaults(s.vehicle)});
+  v.section(Section{"limits", "safety limits; absent: no limit", 9}, s.limits);
+  v.section(Section{"", "the file's top level: what the controller reads", 12}, keys<EstimatorKeys>(s));
+  v.section(Section{"wind", "mean wind and Dryden turbulence; it acts through [drag] only", 10}, s.wind);
+  v.section(Section{"drag", "rotor and body drag on the air-relative velocity; 0: none", 11}, s.drag);
+  v.section(Section{"imu", "the IMU (read with estimator = \"complementary\")", 13, ReadBy::estimator}, s.imu);
+  v.section(Section{"position_sensor", "the position sensor (read with estimator = \"complementary\")", 14,
+                    ReadBy::estimator},
+            s.position_sensor);
+  v.section(Section{"estimator_gains", "the estimator's gains (read with estimator = \"complementary\")", 15,
+                    ReadBy::estimator},
+            s.estimator_gains);
+}
 /// The tables of [controller] beyond [P]'s (model, position, angle, rate) that the pair `kind` reads: the
 /// CSV metadata writes these only, so a run's file records the gains it flew with and no others.
 inline bool pair_reads(ControllerKind kind, std::string_view table) noexcept {

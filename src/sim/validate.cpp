@@ -1,6 +1,6 @@
-// validate(): whether a scenario can run. Each value against its range in the schema's tables
-// (schema_tables.hpp), then the rules that relate keys, in the order of the file; the first problem is
-// reported with its key path.
+// validate(): whether a scenario can run. Section by section in the order of the file (schema_tables.hpp,
+// scenario_sections), each value against its range in the schema's tables, then the rules that relate
+// the section's keys; then the rules between sections. The first problem is reported with its key path.
 #include <bioquad/sim/external_controller.hpp>
 #include <bioquad/sim/scenario.hpp>
 #include <bioquad/sim/text.hpp>
@@ -130,10 +130,6 @@ void check_rotor_speeds(Checks& c, const std::string& p, const VehicleParams<dou
                 number(v.rotor_speed_min_radps) + ")");
 }
 
-void check_vehicle(Checks& c, const std::string& p, const VehicleParams<double>& v) {
-  check_bounds(c, p, v);
-  check_rotor_speeds(c, p, v);
-}
 
 /// [P] Eq. (8): the filter starts at E = 0 and stays inside [D, B] only if D <= 0 <= B (the bounds), D < B.
 void check_filter(Checks& c, const std::string& p, const ShuntingParams<double>& f) {
@@ -144,7 +140,6 @@ void check_filter(Checks& c, const std::string& p, const ShuntingParams<double>&
 }
 
 void check_controller(Checks& c, const ControllerParams<double>& k) {
-  check_bounds(c, "controller.", k);
   check_rotor_speeds(c, "controller.model.", k.model);
   check_filter(c, "controller.position.position_filter", k.position.position_filter);
   check_filter(c, "controller.position.velocity_filter", k.position.velocity_filter);
@@ -158,7 +153,6 @@ void check_controller(Checks& c, const ControllerParams<double>& k) {
 
 /// Each outer loop's rate divides the control rate into a whole number of steps (LoopRates).
 void check_loop_rates(Checks& c, const Scenario& s) {
-  check_bounds(c, "controller.", s.loop_rates);
   const auto check = [&](const std::optional<double>& hz, const char* key) {
     if (!hz || c.failed()) return;
     c.require(*hz <= s.control_rate_hz, key,
@@ -172,9 +166,8 @@ void check_loop_rates(Checks& c, const Scenario& s) {
   check(s.loop_rates.attitude_rate_hz, "controller.attitude_rate_hz");
 }
 
+/// The rules between the timing keys (their ranges are the table's).
 void check_timing(Checks& c, const Scenario& s) {
-  BoundsCheck b(c, "");
-  schema::timing_fields(b, s);
   if (c.failed()) return;
   c.require(s.log_rate_hz <= s.control_rate_hz, "log_rate_hz",
             format("log rate %g Hz exceeds the control rate %g Hz", s.log_rate_hz, s.control_rate_hz));
@@ -183,8 +176,6 @@ void check_timing(Checks& c, const Scenario& s) {
                    s.control_rate_hz));
   c.require(whole_count(s.duration_s * s.log_rate_hz), "duration_s",
             format("duration %.15g s is not a whole number of log periods (1/%.15g s)", s.duration_s, s.log_rate_hz));
-  BoundsCheck integrator(c, "integrator.");
-  schema::integrator_fields(integrator, s);
 }
 
 /// A waypoint the reference holds (before the first, after the last) must be at rest, or v and a jump.
@@ -241,7 +232,6 @@ void check_disturbance(Checks& c, const std::string& p, const Disturbance& d) {
 }
 
 void check_limits(Checks& c, const SafetyLimits& l) {
-  check_bounds(c, "limits.", l);
   if (l.altitude_min_m && l.altitude_max_m)
     c.require(*l.altitude_min_m < *l.altitude_max_m, "limits.altitude_max_m",
               format("must be above altitude_min_m (%g m <= %g m)", *l.altitude_max_m, *l.altitude_min_m));
@@ -250,7 +240,6 @@ void check_limits(Checks& c, const SafetyLimits& l) {
 /// The initial state is finite, off the singularity and inside every safety limit.
 void check_initial_state(Checks& c, const Scenario& s) {
   const PlantState<double>& x = s.initial_state;
-  check_bounds(c, "initial_state.", x);
   if (c.failed()) return;
   c.require(!attitude_singular(s.limits, x.euler.y()), "initial_state.euler",
             "the pitch " + number(x.euler.y()) + " rad is at or past the Euler-angle singularity");
@@ -277,12 +266,7 @@ void check_start_near_reference(Checks& c, const Scenario& s) {
                    *s.limits.tracking_error_max_m));
 }
 
-void check_noise(Checks& c, const SensorNoise& n) {
-  check_bounds(c, "noise.", n);
-}
-
 void check_motor(Checks& c, const MotorLag& m, const VehicleParams<double>& plant) {
-  check_bounds(c, "motor.", m);
   c.require((m.initial_speed_radps.array() >= plant.rotor_speed_min_radps).all() &&
                 (m.initial_speed_radps.array() <= plant.rotor_speed_max_radps).all(),
             "motor.initial_speed_radps",
@@ -290,53 +274,91 @@ void check_motor(Checks& c, const MotorLag& m, const VehicleParams<double>& plan
                 number(plant.rotor_speed_max_radps) + "] rad/s (got " + numbers(m.initial_speed_radps) + ")");
 }
 
-/// The wind, the drag and (with an estimator) the sensors and the estimator's gains: the bounds of their
-/// tables, and the rules that relate keys.
-void check_air_and_sensors(Checks& c, const Scenario& s) {
-  const WindParams& w = s.wind;
-  check_bounds(c, "wind.", w);
+void check_wind(Checks& c, const WindParams& w) {
   if (w.severity != TurbulenceSeverity::none)
     c.require(w.airspeed_mps > 0 || w.mean_W.norm() > 0, "wind.airspeed_mps",
               "turbulence needs an airspeed > 0 m/s for Taylor's frozen-turbulence hypothesis: set wind.mean_W "
               "or wind.airspeed_mps");
-  check_bounds(c, "drag.", s.drag);
+}
+
+void check_estimator(Checks& c, const Scenario& s) {
   if (s.estimator == EstimatorKind::truth) return;
   c.require(!s.noise, "noise", "cannot be combined with an estimator: the sensors' errors are set in [imu] and "
                                "[position_sensor]");
-  const ImuModelParams& i = s.imu;
-  check_bounds(c, "imu.", i);
-  c.require(whole_count(s.control_rate_hz / i.rate_hz), "imu.rate_hz",
+}
+
+void check_sensor_rate(Checks& c, const std::string& key, double rate_hz, double control_rate_hz) {
+  c.require(whole_count(control_rate_hz / rate_hz), key,
             format("must divide control_rate_hz = %g Hz (a whole number of control periods per sample)",
-                   s.control_rate_hz));
+                   control_rate_hz));
+}
+
+void check_position_sensor(Checks& c, const Scenario& s) {
   const PositionSensorParams& p = s.position_sensor;
-  check_bounds(c, "position_sensor.", p);
-  c.require(whole_count(s.control_rate_hz / p.rate_hz), "position_sensor.rate_hz",
-            format("must divide control_rate_hz = %g Hz (a whole number of control periods per sample)",
-                   s.control_rate_hz));
-  const double window_s = estimator_history / i.rate_hz;
-  c.require(p.delay_s + i.latency_s < window_s, "position_sensor.delay_s",
+  check_sensor_rate(c, "position_sensor.rate_hz", p.rate_hz, s.control_rate_hz);
+  const double window_s = estimator_history / s.imu.rate_hz;
+  c.require(p.delay_s + s.imu.latency_s < window_s, "position_sensor.delay_s",
             format("plus imu.latency_s must stay below the estimator's history, %g IMU samples = %g s",
                    double(estimator_history), window_s));
-  check_bounds(c, "estimator_gains.", s.estimator_gains);
 }
+
+/// Each section (schema::scenario_sections) in the order of the file: the bounds of its table, then the
+/// rules between its keys. A section the run does not read (Section::read_by) is not checked.
+class SectionChecks {
+ public:
+  SectionChecks(Checks& c, const Scenario& s) : c_(c), s_(s) {}
+
+  template <typename Fields> void section(const schema::Section& sec, schema::ScenarioKeys<Fields, const Scenario> k) {
+    BoundsCheck b(c_, sec.prefix());
+    Fields::fields(b, k.s);
+    if constexpr (std::is_same_v<Fields, schema::TimingKeys>) check_timing(c_, s_);
+    if constexpr (std::is_same_v<Fields, schema::EstimatorKeys>) check_estimator(c_, s_);
+  }
+  void section(const schema::Section& sec, schema::ControllerSection<const Scenario> k) {
+    check_bounds(c_, sec.prefix(), k.s.controller);
+    check_controller(c_, k.s.controller);
+    check_bounds(c_, sec.prefix(), k.s.loop_rates);
+    check_loop_rates(c_, k.s);
+  }
+  void section(const schema::Section&, const ReferenceVariant& r) { check_reference(c_, r, s_.duration_s); }
+  void section(const schema::Section& sec, const Disturbances& d) {
+    check_disturbance(c_, sec.prefix() + "force_W", d.force_W);
+    check_disturbance(c_, sec.prefix() + "torque_B", d.torque_B);
+  }
+  template <typename T> void section(const schema::Section& sec, schema::OptionalSection<const T> o) {
+    if (!o.member) return;
+    check_bounds(c_, sec.prefix(), *o.member);
+    rules(*o.member);
+  }
+  template <typename T> void section(const schema::Section& sec, const T& x) {
+    if (sec.read_by == schema::ReadBy::estimator && s_.estimator == EstimatorKind::truth) return;
+    check_bounds(c_, sec.prefix(), x);
+    rules(x);
+  }
+
+ private:
+  // The rules between the keys of one table (their ranges are the table's).
+  void rules(const VehicleParams<double>& v) { check_rotor_speeds(c_, "vehicle.", v); }
+  void rules(const MotorLag& m) { check_motor(c_, m, s_.vehicle); }
+  void rules(const SafetyLimits& l) { check_limits(c_, l); }
+  void rules(const WindParams& w) { check_wind(c_, w); }
+  void rules(const ImuModelParams& i) { check_sensor_rate(c_, "imu.rate_hz", i.rate_hz, s_.control_rate_hz); }
+  void rules(const PositionSensorParams&) { check_position_sensor(c_, s_); }
+  template <typename T> void rules(const T&) {}
+
+  Checks& c_;
+  const Scenario& s_;
+};
 
 }  // namespace
 
 std::optional<ScenarioError> validate(const Scenario& s) {
   Checks c;
-  check_vehicle(c, "vehicle.", s.vehicle);
-  check_controller(c, s.controller);
-  check_timing(c, s);
-  check_loop_rates(c, s);
-  check_limits(c, s.limits);
+  SectionChecks sections(c, s);
+  schema::scenario_sections(sections, s);
+  // the rules between sections: the start inside the limits, then near the reference
   check_initial_state(c, s);
-  check_reference(c, s.reference, s.duration_s);
   check_start_near_reference(c, s);
-  check_disturbance(c, "disturbance.force_W", s.disturbance.force_W);
-  check_disturbance(c, "disturbance.torque_B", s.disturbance.torque_B);
-  if (s.noise) check_noise(c, *s.noise);
-  if (s.motor) check_motor(c, *s.motor, s.vehicle);
-  check_air_and_sensors(c, s);
   if (std::optional<ScenarioError> first = c.result()) return first;
   if (!s.external_controller.empty()) {  // an external controller's own requirements (external_controller.hpp)
     const ExternalControllerEntry* e = find_external_controller(s.external_controller);

@@ -5,9 +5,14 @@
 
 #include <bioquad/sim/scenario_file.hpp>
 #include <bioquad/sim/schema.hpp>
+#include <bioquad/sim/csv.hpp>
+#include <bioquad/sim/output.hpp>
 
 #include "../../src/sim/schema_tables.hpp"
 
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <set>
 #include <type_traits>
 #include <utility>
@@ -371,6 +376,219 @@ TEST(Schema, LoopRatesAreRatesThatDivideTheControlRate) {
   ASSERT_TRUE(dumped) << error;
   EXPECT_EQ(dumped->scenario.loop_rates.position_rate_hz, 500);
   EXPECT_FALSE(dumped->scenario.loop_rates.attitude_rate_hz);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// The scenario's sections (schema::scenario_sections): every consumer walks the one list
+// ---------------------------------------------------------------------------------------------------
+namespace sections {
+
+/// The sections in the order of the table, and the members of Scenario they cover.
+struct Collect {
+  std::vector<schema::Section> list;
+  std::set<const void*> members;
+  template <typename F> void section(const schema::Section& s, schema::ScenarioKeys<F, Scenario> k) {
+    list.push_back(s);
+    RowCount count;
+    F::fields(count, k.s);
+    members.insert(count.members.begin(), count.members.end());
+  }
+  void section(const schema::Section& s, schema::ControllerSection<Scenario> c) {
+    list.push_back(s);
+    // [controller]: the pair's name (kind, or an external controller's), the loops' rates and the tables
+    for (const void* p : {(const void*)&c.s.kind, (const void*)&c.s.external_controller, (const void*)&c.s.loop_rates,
+                          (const void*)&c.s.controller})
+      members.insert(p);
+  }
+  template <typename T> void section(const schema::Section& s, schema::OptionalSection<T> o) {
+    list.push_back(s);
+    members.insert(&o.member);
+  }
+  template <typename T> void section(const schema::Section& s, T& x) {
+    list.push_back(s);
+    members.insert(&x);
+  }
+};
+
+std::vector<schema::Section> of(Scenario& s) {
+  Collect c;
+  schema::scenario_sections(c, s);
+  return c.list;
+}
+
+/// The top-level keys and tables of the table, in its order (the sections at the top level by their keys).
+struct Names {
+  std::vector<std::string> out;
+  void add(const schema::Key& k) { out.emplace_back(k.name); }
+  void number(const schema::Key& k, double&) { add(k); }
+  void count(const schema::Key& k, int&) { add(k); }
+  template <typename C, std::size_t N> void choice(const schema::Key& k, C&, const schema::Named<C> (&)[N]) { add(k); }
+  template <typename F> void section(const schema::Section& sec, schema::ScenarioKeys<F, Scenario> k) {
+    if (*sec.key == '\0') F::fields(*this, k.s);
+    else out.emplace_back(sec.key);
+  }
+  template <typename M> void section(const schema::Section& sec, M&&) { out.emplace_back(sec.key); }
+};
+std::vector<std::string> top_level_names(Scenario& s) {
+  Names names;
+  schema::scenario_sections(names, s);
+  return names.out;
+}
+
+}  // namespace sections
+
+TEST(Sections, EveryMemberOfScenarioIsInOneSection) {
+  Scenario s = default_scenario("s");
+  sections::Collect c;
+  schema::scenario_sections(c, s);
+  const std::size_t file_keys = 2;  // name and description: the file's own, no section's
+  EXPECT_EQ(c.members.size() + file_keys, member_count<Scenario>())
+      << "a member of Scenario is in no section of schema::scenario_sections (or in two)";
+  std::set<std::string> keys;
+  for (const schema::Section& sec : c.list)
+    if (*sec.key != '\0') {
+      EXPECT_TRUE(keys.insert(sec.key).second) << sec.key << " is two sections";
+    }
+}
+
+TEST(Sections, TheLoaderKnowsExactlyTheTablesSections) {
+  // GIVEN a file with a key no section has WHEN it is read THEN the message lists the top level's keys:
+  // the file's own, then every section's (a table by its name, the top-level sections by their keys).
+  Scenario d = default_scenario("d");
+  std::string expected = "schema_version, name, description";
+  for (const std::string& n : sections::top_level_names(d)) expected += ", " + n;
+  std::string error;
+  EXPECT_FALSE(parse("[sensors]\nx = 1\n", error));
+  EXPECT_NE(error.find("unknown key (the top level knows: " + expected + ")"), std::string::npos) << error;
+}
+
+TEST(Sections, ValidationNamesEachSectionsKey) {
+  // GIVEN a valid scenario WHEN the first numeric key of one section is NaN THEN validate() refuses it by
+  // a key of that section (so no section is left out of validation).
+  Scenario base = default_scenario("v");
+  base.duration_s = 1;
+  for (const schema::Section& sec : sections::of(base)) {
+    Scenario s = base;
+    if (sec.read_by == schema::ReadBy::estimator) s.estimator = EstimatorKind::complementary;
+    ASSERT_FALSE(validate(s)) << sec.key;
+    const std::string prefix = sec.prefix();
+    std::optional<KeyInfo> target;
+    for (const KeyInfo& k : numeric_keys(s))
+      if (!target && !k.whole && k.path.rfind(prefix, 0) == 0 && (prefix.empty() ? k.path.find('.') == std::string::npos : true))
+        target = k;
+    if (!target) continue;  // a section without a real-valued key (preset, estimator)
+    ASSERT_TRUE(set_numeric(s, target->path, 0, std::nan(""))) << target->path;
+    const std::optional<ScenarioError> e = validate(s);
+    ASSERT_TRUE(e) << target->path << " = NaN was accepted";
+    EXPECT_EQ(e->key.rfind(prefix.empty() ? std::string(target->path) : prefix, 0), 0u)
+        << "NaN in " << target->path << " reported as " << e->key << ": " << e->message;
+  }
+}
+
+/// The CSV metadata of s, its lines without "# ".
+std::vector<std::string> metadata_lines(const Scenario& s) {
+  std::FILE* f = std::tmpfile();
+  {
+    BufferedWriter out(fileno(f));
+    write_metadata(out, s);
+    out.flush();
+  }
+  std::rewind(f);
+  std::vector<std::string> lines;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, f) != nullptr) {
+    std::string line(buffer);
+    if (!line.empty() && line.back() == '\n') line.pop_back();
+    lines.push_back(line.substr(2));
+  }
+  std::fclose(f);
+  return lines;
+}
+
+TEST(Sections, TheCsvMetadataHoldsEverySectionTheRunReads) {
+  // GIVEN a file setting a key of every section, once on the truth with noise and once on the estimator
+  // WHEN its metadata is written THEN each section the run reads is there, and each numeric key of a
+  // table written under its own path holds the value the loader read.
+  for (const bool estimator : {false, true}) {
+    std::string error;
+    const auto loaded = parse_scenario(std::string("schema_version = 2\nduration_s = 1\n") +
+                                  (estimator ? "estimator = \"complementary\"\n" : "") +
+                                  "[reference]\nkind = \"hover\"\np_W = [0, 0, 0]\n[vehicle]\nmass_kg = 0.3\n[initial_state]\np_W = [0, 0, 0.5]\n"
+                                  "[limits]\naltitude_max_m = 100\n[motor]\ntime_constant_s = 0.02\n"
+                                  "[wind]\nmean_W = [1, 0, 0]\n[drag]\nbody_drag_kgpm = 0.01\n" +
+                                  (estimator ? "[imu]\nlatency_s = 0.001\n" : "[noise]\nseed = 3\n"),
+                              "t.toml", "t", error);
+    ASSERT_TRUE(loaded) << error;
+    const Scenario& s = loaded->scenario;
+    const std::vector<std::string> lines = metadata_lines(s);
+    const auto line_of = [&](const std::string& path) -> const std::string* {
+      for (const std::string& l : lines)
+        if (l.rfind(path + "=", 0) == 0) return &l;
+      return nullptr;
+    };
+    Scenario copy = s;
+    for (const schema::Section& sec : sections::of(copy)) {
+      if (sec.metadata_rank < 0 || (sec.read_by == schema::ReadBy::estimator && !estimator) || *sec.key == '\0') continue;
+      bool found = false;
+      for (const std::string& l : lines) found = found || l.rfind(sec.prefix(), 0) == 0 || l.rfind(std::string(sec.key) + "=", 0) == 0;
+      EXPECT_TRUE(found) << "[" << sec.key << "] is not in the CSV metadata";
+    }
+    for (const KeyInfo& k : numeric_keys(s)) {
+      const std::string section = k.path.substr(0, k.path.find('.'));
+      if (section == k.path || section == "integrator" || section == "controller" || section == "reference" ||
+          section == "disturbance" || (section == "noise" && !s.noise) ||
+          (estimator == false && (section == "imu" || section == "position_sensor" || section == "estimator_gains")))
+        continue;
+      const std::string* line = line_of(k.path);
+      ASSERT_NE(line, nullptr) << k.path << " is not in the CSV metadata";
+      const char* p = line->c_str() + k.path.size() + 1;
+      for (std::size_t i = 0; i < k.elements; ++i) {
+        double expected = 0;
+        if (!get_numeric(s, k.path, i, expected)) {
+          EXPECT_EQ(std::string(p), "none") << k.path;
+          break;
+        }
+        char* end = nullptr;
+        EXPECT_EQ(std::strtod(p, &end), expected) << k.path << "[" << i << "]";
+        p = end;
+      }
+    }
+  }
+}
+
+TEST(Sections, TheDocsNeedATableOfEverySection) {
+  // GIVEN docs with every section's table WHEN one section's marker is gone THEN the regeneration names it.
+  std::string doc;
+  Scenario d = default_scenario("d");
+  for (const schema::Section& sec : sections::of(d)) {
+    const std::string name = *sec.key == '\0' ? "top" : std::string(sec.key) == "reference" ? "reference.helix" : sec.key;
+    if (doc.find("<!-- schema:" + name + " -->") == std::string::npos)
+      doc += "<!-- schema:" + name + " -->\n<!-- /schema -->\n";
+  }
+  std::string error;
+  ASSERT_TRUE(regenerate_key_tables(doc, &error)) << error;
+  const std::string cut = "<!-- schema:imu -->\n<!-- /schema -->\n";
+  const std::string without = doc.substr(0, doc.find(cut)) + doc.substr(doc.find(cut) + cut.size());
+  EXPECT_FALSE(regenerate_key_tables(without, &error));
+  EXPECT_NE(error.find("'imu'"), std::string::npos) << error;
+}
+
+TEST(Sections, TheMotorStartsAtTheHoverSpeedOfThePlantItFlies) {
+  // GIVEN [motor] without initial speeds on a heavier plant THEN the loader, the numeric keys and a
+  // [motor] created by a set all start the rotors at that plant's hover speed, sqrt(m g / 4 b).
+  std::string error;
+  const auto loaded = parse("[vehicle]\nmass_kg = 0.3\n[motor]\ntime_constant_s = 0.02\n", error);
+  ASSERT_TRUE(loaded) << error;
+  const VehicleParams<double>& v = loaded->scenario.vehicle;
+  const double hover = std::sqrt(v.mass_kg * v.gravity_mps2 / (4 * v.thrust_coeff));
+  EXPECT_NEAR(loaded->scenario.motor->initial_speed_radps[2], hover, 1e-12 * hover);
+  Scenario s = loaded->scenario;
+  s.motor.reset();
+  double speed = 0;
+  ASSERT_TRUE(get_numeric(s, "motor.initial_speed_radps", 1, speed));
+  EXPECT_NEAR(speed, hover, 1e-12 * hover);
+  ASSERT_TRUE(set_numeric(s, "motor.time_constant_s", 0, 0.05));
+  EXPECT_NEAR(s.motor->initial_speed_radps[0], hover, 1e-12 * hover);
 }
 
 }  // namespace
