@@ -4,6 +4,7 @@
 #include <bioquad/sim/external_controller.hpp>
 
 #include <bioquad/sim/input_limits.hpp>
+#include <bioquad/sim/read_file.hpp>
 #include <bioquad/sim/scenario_file.hpp>
 #include <bioquad/sim/summary.hpp>
 
@@ -13,13 +14,9 @@
 
 #include <toml++/toml.h>
 
-#include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <set>
-#include <sstream>
-#include <sys/stat.h>
 
 namespace bioquad::sim {
 namespace {
@@ -111,30 +108,6 @@ class Reader {
 std::uint64_t fnv1a(std::string_view s, std::uint64_t h = 0xcbf29ce484222325ULL) {
   for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ULL;
   return h;
-}
-
-std::optional<std::string> read_text(const std::string& path, std::string& error, const char* what) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) {
-    error = std::string("cannot read ") + what + " '" + path + "': " + std::strerror(errno);
-    return std::nullopt;
-  }
-  if (!S_ISREG(st.st_mode)) {  // a directory, FIFO or device could block or never end
-    error = std::string("cannot read ") + what + " '" + path + "': not a regular file";
-    return std::nullopt;
-  }
-  if (std::uintmax_t(st.st_size) > input_limits.max_bytes) {
-    error = path + ": " + size_limit_message(std::uintmax_t(st.st_size));
-    return std::nullopt;
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = std::string("cannot read ") + what + " '" + path + "': " + std::strerror(errno);
-    return std::nullopt;
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 Distribution read_distribution(Reader& r, const std::string& key) {
@@ -270,7 +243,7 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
   std::optional<LoadedScenario> loaded;
   if (c.base.size() > 5 && c.base.compare(c.base.size() - 5, 5, ".toml") == 0) {
     c.base_origin = c.base[0] == '/' || dir.empty() ? c.base : dir + "/" + c.base;
-    if (auto text = read_text(c.base_origin, error, "scenario")) {
+    if (auto text = read_regular_file(c.base_origin, error, "scenario", input_limits.max_bytes)) {
       base_text = *text;
       loaded = parse_scenario(*text, c.base_origin, c.base.substr(c.base.find_last_of('/') + 1), error);
     }
@@ -535,7 +508,7 @@ std::optional<Campaign> parse_campaign(const std::string& text, const std::strin
 }
 
 std::optional<Campaign> load_campaign_file(const std::string& path, std::string& error) {
-  const std::optional<std::string> text = read_text(path, error, "campaign");
+  const std::optional<std::string> text = read_regular_file(path, error, "campaign", input_limits.max_bytes);
   if (!text) return std::nullopt;
   const std::size_t slash = path.find_last_of('/');
   return parse_campaign(*text, path, slash == std::string::npos ? std::string() : path.substr(0, slash), error);

@@ -79,31 +79,6 @@ RowsFile split_rows(const std::string& text) {
   return f;
 }
 
-std::optional<std::string> read_regular_file(const std::string& path, std::string& error) {
-  const UniqueFd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY));
-  struct stat st {};
-  if (!fd || ::fstat(fd.get(), &st) != 0) {
-    error = "cannot read '" + path + "': " + std::strerror(errno);
-    return std::nullopt;
-  }
-  if (!S_ISREG(st.st_mode)) {  // a FIFO is refused at once, never waited on
-    error = "cannot read '" + path + "': not a regular file";
-    return std::nullopt;
-  }
-  std::string text;
-  char buffer[1 << 16];
-  for (;;) {
-    const ssize_t n = ::read(fd.get(), buffer, sizeof buffer);
-    if (n > 0) text.append(buffer, std::size_t(n));
-    else if (n == 0) break;
-    else if (errno != EINTR) {
-      error = "cannot read '" + path + "': " + std::strerror(errno);
-      return std::nullopt;
-    }
-  }
-  return text;
-}
-
 std::optional<std::string> check_rows(const RowsFile& f, const std::string& path, const RowsScope& scope,
                                       std::set<RowKey>& keys) {
   const std::size_t columns = column_count(f.header);

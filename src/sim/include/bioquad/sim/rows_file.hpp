@@ -7,6 +7,7 @@
 
 #include <bioquad/sim/campaign.hpp>
 #include <bioquad/sim/output.hpp>
+#include <bioquad/sim/read_file.hpp>
 
 #include <optional>
 #include <set>
@@ -27,9 +28,6 @@ struct RowsFile {
   std::string meta_value(const std::string& key) const;
 };
 RowsFile split_rows(const std::string& text);
-
-/// The whole content of a regular file; nullopt with a one-line `error` otherwise.
-std::optional<std::string> read_regular_file(const std::string& path, std::string& error);
 
 /// (flight, index of the controller in the campaign's list): a row's key.
 using RowKey = std::pair<long long, std::size_t>;
