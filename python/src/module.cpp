@@ -114,6 +114,24 @@ nb::object get_key(const LoadedScenario& loaded, const std::string& path) {
   return nb::cast(values);
 }
 
+/// The numeric keys of one section (Scenario.sections()): {path: value}, in schema order.
+nb::dict section_keys(const LoadedScenario& loaded, const std::string& name) {
+  std::string known;
+  bool found = false;
+  for (const auto& section : scenario_sections()) {
+    found = found || section.first == name;
+    known += (known.empty() ? "" : ", ") + section.first;
+  }
+  if (!found) throw ScenarioError("unknown section '" + name + "' (one of: " + known + ")");
+  nb::dict out;
+  for (const sim::KeyInfo& k : sim::numeric_keys(loaded.scenario)) {
+    const std::size_t dot = k.path.find('.');
+    const std::string section = dot == std::string::npos ? "top" : k.path.substr(0, dot);
+    if (section == name) out[k.path.c_str()] = get_key(loaded, k.path);
+  }
+  return out;
+}
+
 /// The shortest text that reads back to x (as the CLI prints numbers).
 std::string shortest(double x) {
   char buf[32];
@@ -650,6 +668,18 @@ NB_MODULE(_core, m) {
             return out;
           },
           "Every numeric key path of the scenario schema, in schema order (docs/scenarios.md)")
+      .def_static(
+          "sections",
+          [] {
+            std::vector<std::string> out;
+            for (const auto& section : scenario_sections()) out.push_back(section.first);
+            return out;
+          },
+          "The sections of a scenario file in file order: 'top' (the keys at its top level), then its tables "
+          "(docs/scenarios.md)")
+      .def("section", &section_keys, "name"_a,
+           "Every numeric key of one section (a name of sections()) with its value, e.g. s.section('motor'); "
+           "None for a limit that is not set")
       .def("__getitem__", &get_key, "path"_a,
            "A numeric key by its path, e.g. s['vehicle.mass_kg'], s['initial_state.p_W'], s['noise.seed']; "
            "None for a limit that is not set")

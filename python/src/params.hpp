@@ -17,6 +17,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace bioquad::python {
@@ -110,6 +111,25 @@ template <typename T> class SchemaBinder {
   T probe_{};
   std::vector<std::string> names_;
 };
+
+/// The scenario's sections as Scenario.sections() lists them, walked from the schema's one list of them
+/// (schema::scenario_sections): (name, what it is), the keys at the file's top level under "top" (as
+/// docs/scenarios.md names their table), each once.
+struct SectionNames {
+  std::vector<std::pair<std::string, std::string>> out;
+  template <typename Member> void section(const sim::schema::Section& sec, Member&&) {
+    const std::string name = *sec.key == '\0' ? "top" : sec.key;
+    for (const auto& known : out)
+      if (known.first == name) return;
+    out.emplace_back(name, *sec.key == '\0' ? "the keys at the file's top level" : sec.comment);
+  }
+};
+inline std::vector<std::pair<std::string, std::string>> scenario_sections() {
+  SectionNames names;
+  const sim::Scenario s;
+  sim::schema::scenario_sections(names, s);
+  return names.out;
+}
 
 /// A parameter struct as a Python class: a default constructor, one property per schema key, keys(),
 /// to_dict() (nested tables as dicts, vectors as lists), copy() and a repr.

@@ -97,3 +97,27 @@ def test_loop_rates_are_scenario_keys():
         s["controller.position_rate_hz"] = 3000  # does not divide 10 kHz
     assert s["controller.position_rate_hz"] == 1000
     assert "position_rate_hz = 1000" in s.to_toml()
+
+
+def test_scenario_sections_are_the_files_tables():
+    # GIVEN a built-in scenario with [motor] added WHEN its file is read back with a TOML parser THEN its
+    # tables are the sections that Scenario.sections() lists after 'top' ([noise] absent, as it is unset)
+    import tomllib
+
+    s = bioquad.load_scenario("disturbed")
+    s["motor.time_constant_s"] = 0.02
+    tables = [k for k, v in tomllib.loads(s.to_toml()).items() if isinstance(v, dict)]
+    sections = bioquad.Scenario.sections()
+    assert sections[0] == "top" and len(set(sections)) == len(sections)
+    assert [t for t in sections[1:] if t != "noise"] == tables
+    # each section's keys are the scenario's keys under that name, with the values s[...] gives
+    motor = s.section("motor")
+    assert motor["motor.time_constant_s"] == 0.02 and list(motor["motor.initial_speed_radps"]) == list(
+        s["motor.initial_speed_radps"])
+    assert s.section("top")["duration_s"] == s.duration_s
+    every = {}
+    for name in sections:
+        every.update(s.section(name))
+    assert list(every) == s.keys()
+    with pytest.raises(bioquad.ScenarioError, match="unknown section 'sensors'"):
+        s.section("sensors")
