@@ -11,6 +11,7 @@
 #include <bioquad/sim/schema.hpp>
 
 #include "source_errors.hpp"
+#include "toml_reader.hpp"
 
 #include <toml++/toml.h>
 
@@ -21,88 +22,15 @@
 namespace bioquad::sim {
 namespace {
 
-struct Failure {
-  std::string key;
-  toml::source_position where;
-  std::string message;
-};
+using detail::LoadFailure;
+using detail::location_of;
+using Reader = detail::TableReader;
 
 std::string g(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", x);
   return buf;
 }
-
-const char* type_name(const toml::node& n) {
-  switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
-    case toml::node_type::boolean: return "a boolean";
-    default: return "a date or time";
-  }
-}
-
-/// One table: each key is taken once, by name; finish() refuses the keys nobody took.
-class Reader {
- public:
-  Reader(const toml::table& t, std::string path) : t_(t), path_(std::move(path)) {}
-  std::string key(std::string_view k) const { return path_.empty() ? std::string(k) : path_ + "." + std::string(k); }
-  const toml::node* take(std::string_view k) {
-    if (taken_.insert(std::string(k)).second) order_.emplace_back(k);
-    return t_.get(k);
-  }
-  [[noreturn]] void fail(std::string_view k, const toml::node& n, const std::string& what) const {
-    throw Failure{key(k), n.source().begin, what};
-  }
-  [[noreturn]] void missing(std::string_view k) const { throw Failure{key(k), t_.source().begin, "is required"}; }
-  std::optional<double> number(std::string_view k) {
-    const toml::node* n = take(k);
-    if (n == nullptr) return std::nullopt;
-    return as_number(*n, k);
-  }
-  double as_number(const toml::node& n, std::string_view k) const {
-    double x = 0;
-    if (auto i = n.as_integer()) x = double(i->get());
-    else if (auto f = n.as_floating_point()) x = f->get();
-    else fail(k, n, std::string("must be a number (got ") + type_name(n) + ")");
-    if (!std::isfinite(x)) fail(k, n, "must be a finite number");
-    return x;
-  }
-  std::optional<long long> integer(std::string_view k) {
-    const toml::node* n = take(k);
-    if (n == nullptr) return std::nullopt;
-    const auto* i = n->as_integer();
-    if (i == nullptr) fail(k, *n, std::string("must be an integer (got ") + type_name(*n) + ")");
-    return i->get();
-  }
-  std::optional<std::string> text(std::string_view k) {
-    const toml::node* n = take(k);
-    if (n == nullptr) return std::nullopt;
-    const auto* s = n->as_string();
-    if (s == nullptr) fail(k, *n, std::string("must be a string (got ") + type_name(*n) + ")");
-    return s->get();
-  }
-  /// Refuses every key nobody asked for, naming the keys the table knows (as the scenario loader does).
-  void finish() const {
-    for (const auto& [k, v] : t_)
-      if (taken_.count(std::string(k.str())) == 0) {
-        std::string known;
-        for (const std::string& o : order_) known += (known.empty() ? "" : ", ") + o;
-        throw Failure{key(k.str()), v.source().begin,
-                      "unknown key (" + (path_.empty() ? std::string("the top level") : path_) + " knows: " + known + ")"};
-      }
-  }
-  const toml::table& table() const noexcept { return t_; }
-
- private:
-  const toml::table& t_;
-  std::string path_;
-  std::set<std::string> taken_;
-  std::vector<std::string> order_;
-};
 
 /// FNV-1a, 64 bits: the campaign's fingerprint (not a security property, an identity).
 std::uint64_t fnv1a(std::string_view s, std::uint64_t h = 0xcbf29ce484222325ULL) {
@@ -179,7 +107,7 @@ Distribution read_distribution(Reader& r, const std::string& key) {
       if (v == nullptr) r.missing("values");
       const toml::array* a = v->as_array();
       if (a == nullptr || a->empty()) r.fail("values", *v, "must be a non-empty array of numbers");
-      for (const toml::node& x : *a) d.values.push_back(r.as_number(x, "values"));
+      for (const toml::node& x : *a) d.values.push_back(r.number_of(x, "values"));
       break;
     }
   }
@@ -196,10 +124,10 @@ void read_controllers(Reader& root, Campaign& c, double rate_hz) {
     k.name = name;
     Scenario named;
     if (std::optional<std::string> why = set_controller_by_name(named, name))
-      throw Failure{"controllers", at.source().begin, *why};
+      throw LoadFailure{"controllers", location_of(at), *why};
     k.kind = named.kind;
     for (const CampaignController& other : c.controllers)
-      if (other.name == name) throw Failure{"controllers", at.source().begin, "\"" + name + "\" is listed twice"};
+      if (other.name == name) throw LoadFailure{"controllers", location_of(at), "\"" + name + "\" is listed twice"};
     k.control_rate_hz = rate.value_or(rate_hz);
     c.controllers.push_back(k);
   };
@@ -220,7 +148,7 @@ void read_controllers(Reader& root, Campaign& c, double rate_hz) {
       const std::optional<double> rate = r.number("control_rate_hz");
       if (rate && !control_rate_range.contains(*rate))
         r.fail("control_rate_hz", *r.take("control_rate_hz"), g(*rate) + " is out of range [1, 1e+06]");
-      r.finish();
+      r.done();
       add(*name, e, rate);
     } else {
       root.fail("controllers", e, "each entry must be a controller name or { name = ..., control_rate_hz = ... }");
@@ -313,9 +241,9 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
                                                   {"log_rate_hz", "log_rate_hz"},
                                                   {"rtol", "integrator.rtol"},
                                                   {"atol", "integrator.atol"}})
-        if (problem->key == scenario_key && root.table().get(setting) != nullptr &&
+        if (problem->key == scenario_key && root.toml_table().get(setting) != nullptr &&
             !(problem->key == "control_rate_hz" && k.control_rate_hz != s.control_rate_hz))
-          root.fail(setting, *root.table().get(setting), "with " + k.name + ": " + problem->what());
+          root.fail(setting, *root.toml_table().get(setting), "with " + k.name + ": " + problem->what());
       root.fail(problem->key == "control_rate_hz" || problem->key == "log_rate_hz" || problem->key == "duration_s"
                     ? "controllers"
                     : "scenario",
@@ -336,7 +264,7 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
     for (std::size_t i = 0; i < a->size(); ++i) {
       const toml::table* t = (*a)[i].as_table();
       const std::string path = "vary[" + std::to_string(i) + "]";
-      if (t == nullptr) throw Failure{path, (*a)[i].source().begin, "must be a table"};
+      if (t == nullptr) throw LoadFailure{path, location_of((*a)[i]), "must be a table"};
       Reader r(*t, path);
       const std::optional<std::string> key = r.text("key");
       if (!key) r.missing("key");
@@ -370,7 +298,7 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
       var.hi_open = info->hi_open;
       var.unit = info->unit;
       var.distribution = read_distribution(r, path);
-      r.finish();
+      r.done();
       for (std::size_t e = 0; e < var.elements; ++e) {
         double b = 0;
         if (!get_numeric(s, var.key, e, b) && var.distribution.apply != Apply::absolute)  // an unset limit
@@ -425,16 +353,16 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
       const std::string metric(k.str());
       bool known = false;
       for (const MetricField& m : summary_metrics()) known = known || metric == m.key;
-      if (!known) throw Failure{"pass." + metric, node.source().begin, "unknown metric (docs/simulator.md, \"Summary metrics\")"};
+      if (!known) throw LoadFailure{"pass." + metric, location_of(node), "unknown metric (docs/simulator.md, \"Summary metrics\")"};
       const toml::table* bound = node.as_table();
-      if (bound == nullptr) throw Failure{"pass." + metric, node.source().begin, "must be { max = ... } and/or { min = ... }"};
+      if (bound == nullptr) throw LoadFailure{"pass." + metric, location_of(node), "must be { max = ... } and/or { min = ... }"};
       Reader r(*bound, "pass." + metric);
       PassCriterion crit{metric, r.number("max"), r.number("min")};
-      if (!crit.max && !crit.min) throw Failure{"pass." + metric, node.source().begin, "needs max or min"};
+      if (!crit.max && !crit.min) throw LoadFailure{"pass." + metric, location_of(node), "needs max or min"};
       if (crit.max && crit.min && *crit.min > *crit.max)
         r.fail("min", *r.take("min"),
                "must be <= max (" + g(*crit.min) + " > " + g(*crit.max) + "): no flight could pass");
-      r.finish();
+      r.done();
       c.pass.push_back(crit);
     }
   }
@@ -471,7 +399,7 @@ std::optional<Campaign> parse_campaign(const std::string& text, const std::strin
     const toml::table root = toml::parse(text, origin);
     Reader reader(root, "");
     read_campaign(reader, c, dir, base_text);
-    reader.finish();
+    reader.done();
   } catch (const toml::parse_error& e) {
     if (const std::optional<detail::IntegerOverflow> o = detail::integer_overflow(text, e)) {
       error = detail::format_error(origin, o->at, o->key, o->message());
@@ -486,7 +414,7 @@ std::optional<Campaign> parse_campaign(const std::string& text, const std::strin
   } catch (const std::bad_alloc&) {
     error = origin + ": out of memory while reading the campaign";
     return std::nullopt;
-  } catch (const Failure& f) {
+  } catch (const LoadFailure& f) {
     std::string where = origin;
     if (f.where.line > 0) where += ":" + std::to_string(f.where.line) + ":" + std::to_string(f.where.column);
     std::string message = f.message;

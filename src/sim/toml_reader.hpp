@@ -1,7 +1,8 @@
 #pragma once
-// A general reader of TOML tables (toml++), with the location of every key: each key is asked for once,
-// by name and type, and done() rejects the keys nobody asked for. It knows nothing of scenarios beyond
-// where to record locations (LoadedScenario::keys); the schema readers of scenario_file.cpp use it.
+// The reader of TOML tables (toml++), with the location of every key: each key is asked for once, by name
+// and type, and done() rejects the keys nobody asked for. It knows nothing of scenarios beyond where to
+// record locations (LoadedScenario::keys, when given one); the schema readers of scenario_file.cpp and
+// the campaign reader (campaign_file.cpp) use it.
 
 #include <bioquad/sim/scenario_file.hpp>
 #include <bioquad/sim/text.hpp>
@@ -45,15 +46,53 @@ inline const char* type_name(const toml::node& n) {
 /// Reads one table: each key is asked for once, by name and type; done() rejects the keys nobody asked for.
 class TableReader {
  public:
+  /// Records the location of every key it reads in out.keys.
   TableReader(const toml::table& table, std::string path, LoadedScenario& out)
-      : table_(table), path_(std::move(path)), out_(out) {}
+      : table_(table), path_(std::move(path)), out_(&out) {}
+  /// Records no locations.
+  TableReader(const toml::table& table, std::string path) : table_(table), path_(std::move(path)) {}
 
   const std::string& path() const noexcept { return path_; }
+  const toml::table& toml_table() const noexcept { return table_; }
+  /// The key's path: "key" at the top level, else "path.key".
+  std::string child(std::string_view key) const {
+    return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+  }
+  /// The node of a key (nullptr when absent), marked as asked for.
+  const toml::node* take(std::string_view key) {
+    if (known_.insert(std::string(key)).second) order_.emplace_back(key);
+    const toml::node* n = table_.get(key);
+    if (n != nullptr && out_ != nullptr) out_->keys.emplace(child(key), location_of(*n));
+    return n;
+  }
+  /// A node's finite number (an integer or a float), else a failure of key.
+  double number_of(const toml::node& n, std::string_view key) const {
+    double x = 0;
+    if (const auto* i = n.as_integer()) x = double(i->get());
+    else if (const auto* f = n.as_floating_point()) x = f->get();
+    else fail(key, n, std::string("must be a number (got ") + type_name(n) + ")");
+    if (!std::isfinite(x)) fail(key, n, "must be a finite number (got " + std::string(x > 0 ? "inf" : x < 0 ? "-inf" : "nan") + ")");
+    return x;
+  }
+
+  // Each reads a key of its type: false or nullopt when absent, a failure when of another type.
+  std::optional<double> number(std::string_view key) {
+    double x = 0;
+    return number(key, x) ? std::optional<double>(x) : std::nullopt;
+  }
+  std::optional<long long> integer(std::string_view key) {
+    long long x = 0;
+    return integer(key, x) ? std::optional<long long>(x) : std::nullopt;
+  }
+  std::optional<std::string> text(std::string_view key) {
+    std::string x;
+    return text(key, x) ? std::optional<std::string>(std::move(x)) : std::nullopt;
+  }
 
   bool number(std::string_view key, double& value) {
     const toml::node* n = take(key);
     if (n == nullptr) return false;
-    value = scalar(*n, key);
+    value = number_of(*n, key);
     return true;
   }
   template <int N> bool vector(std::string_view key, Eigen::Matrix<double, N, 1>& value) {
@@ -63,7 +102,7 @@ class TableReader {
     if (a == nullptr || a->size() != std::size_t(N))
       fail(key, *n, "must be an array of " + std::to_string(N) + " numbers (got " +
                         (a == nullptr ? std::string(type_name(*n)) : std::to_string(a->size()) + " elements") + ")");
-    for (int i = 0; i < N; ++i) value[i] = scalar((*a)[std::size_t(i)], key);
+    for (int i = 0; i < N; ++i) value[i] = number_of((*a)[std::size_t(i)], key);
     return true;
   }
   bool text(std::string_view key, std::string& value) {
@@ -91,7 +130,7 @@ class TableReader {
     const toml::node* n = take(key);
     if (n == nullptr) return std::nullopt;
     if (!n->is_table()) fail(key, *n, std::string("must be a table (got ") + type_name(*n) + ")");
-    return TableReader(*n->as_table(), child(key), out_);
+    return out_ != nullptr ? TableReader(*n->as_table(), child(key), *out_) : TableReader(*n->as_table(), child(key));
   }
   /// An array of tables, `[[key]]` or `key = [{...}, ...]`.
   std::vector<TableReader> tables(std::string_view key) {
@@ -105,7 +144,8 @@ class TableReader {
       const std::string name = std::string(key) + "[" + std::to_string(i) + "]";
       if (!element.is_table())
         fail(name, element, std::string("must be a table (got ") + type_name(element) + ")");
-      out.emplace_back(*element.as_table(), child(name), out_);
+      if (out_ != nullptr) out.emplace_back(*element.as_table(), child(name), *out_);
+      else out.emplace_back(*element.as_table(), child(name));
     }
     return out;
   }
@@ -129,29 +169,11 @@ class TableReader {
   }
 
  private:
-  std::string child(std::string_view key) const {
-    return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
-  }
   std::string where() const { return path_.empty() ? "the top level" : "[" + path_ + "]"; }
-
-  const toml::node* take(std::string_view key) {
-    if (known_.insert(std::string(key)).second) order_.emplace_back(key);
-    const toml::node* n = table_.get(key);
-    if (n != nullptr) out_.keys.emplace(child(key), location_of(*n));
-    return n;
-  }
-  double scalar(const toml::node& n, std::string_view key) const {
-    double x = 0;
-    if (const auto* i = n.as_integer()) x = double(i->get());
-    else if (const auto* f = n.as_floating_point()) x = f->get();
-    else fail(key, n, std::string("must be a number (got ") + type_name(n) + ")");
-    if (!std::isfinite(x)) fail(key, n, "must be a finite number (got " + std::string(x > 0 ? "inf" : x < 0 ? "-inf" : "nan") + ")");
-    return x;
-  }
 
   const toml::table& table_;
   std::string path_;
-  LoadedScenario& out_;
+  LoadedScenario* out_ = nullptr;
   std::set<std::string> known_;
   std::vector<std::string> order_;  ///< known keys in the order asked, for the message
 };

@@ -290,7 +290,7 @@ TEST(CampaignFile, ErrorsNameFileLineColumnAndKey) {
   EXPECT_EQ(error_of(with("distribution = \"uniform\"", "distribution = \"gamma\"")).rfind("t.toml:11:16: vary[0].distribution: must be one of", 0), 0u);
   EXPECT_EQ(error_of(with("min = 1e-4", "min = -1e-4")),
             "t.toml:26:7: vary[2].min: must be > 0 for a log-uniform distribution (got -0.0001)");
-  EXPECT_EQ(error_of(with("{ max = 9 }", "{ max = 9, typo = 1 }")), "t.toml:33:42: pass.max_position_error_m.typo: unknown key (pass.max_position_error_m knows: max, min)");
+  EXPECT_EQ(error_of(with("{ max = 9 }", "{ max = 9, typo = 1 }")), "t.toml:33:42: pass.max_position_error_m.typo: unknown key ([pass.max_position_error_m] knows: max, min)");
   EXPECT_EQ(error_of(with("max_position_error_m", "max_positon_error_m")).rfind("t.toml:33:23: pass.max_positon_error_m: unknown metric", 0), 0u);
   EXPECT_EQ(error_of(with("scenario = \"disturbed\"", "scenario = \"windy\"")).rfind("t.toml:3:12: scenario: unknown scenario \"windy\"", 0), 0u);
   EXPECT_EQ(error_of(with("control_rate_hz = 500", "control_rate_hz = 250")).rfind("t.toml:8:15: controllers: with bb-fbsmc: log_rate_hz: ", 0), 0u);
