@@ -184,9 +184,8 @@ Scenario crazyflie_default_scenario(const std::string& name) {
   s.control_rate_hz = F::stabilizer_rate_hz;
   s.loop_rates.position_rate_hz = F::position_rate_hz;
   s.loop_rates.attitude_rate_hz = F::attitude_rate_hz;
-  MotorLag lag;
+  MotorLag lag = schema::motor_defaults(s.vehicle);
   lag.time_constant_s = F::motor_time_constant_s;
-  lag.initial_speed_radps = Vec4<double>::Constant(s.vehicle.hover_rotor_speed());
   s.motor = lag;
   s.drag = crazyflie_drag<double>();
   return s;
