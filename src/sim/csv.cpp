@@ -183,21 +183,10 @@ class MetadataSections {
   }
   void section(const schema::Section& sec, const ReferenceVariant& r) {
     if (!mine(sec)) return;
-    const std::string p = sec.prefix();
-    if (const auto* helix = std::get_if<Helix<double>>(&r)) {
-      m_(sec.key, "", "helix");
-      write_table(m_, p, *helix);
-    } else if (const auto* hover = std::get_if<Hover<double>>(&r)) {
-      m_(sec.key, "", "hover");
-      write_table(m_, p, *hover);
-    } else if (const auto* step = std::get_if<Step>(&r)) {
-      m_(sec.key, "", "step");
-      write_table(m_, p, *step);
-    } else {
-      const auto& w = std::get<Waypoints>(r);
-      m_(sec.key, "", "waypoints");
-      write_table(m_, p, schema::WaypointsFile{w.psi_rad(), w.waypoints()});
-    }
+    schema::with_reference(r, [&](const char* kind, const auto& table) {
+      m_(sec.key, "", kind);
+      write_table(m_, sec.prefix(), table);
+    });
   }
   /// Each disturbance term as one line (Disturbance::describe()).
   void section(const schema::Section& sec, const Disturbances& d) {

@@ -121,33 +121,21 @@ void read_controller(TableReader& t, Scenario& s) {
   t.done();
 }
 
+/// [reference]: its `kind` first, then the table of that kind (schema::reference_kinds).
 ReferenceVariant read_reference(TableReader& t) {
-  enum class Kind { helix, hover, step, waypoints };
-  static constexpr Named<Kind> kinds[] = {
-      {"helix", Kind::helix}, {"hover", Kind::hover}, {"step", Kind::step}, {"waypoints", Kind::waypoints}};
-  Kind kind = Kind::helix;
-  if (!choose(t, "kind", kinds, kind)) t.missing("kind");
-  switch (kind) {
-    case Kind::helix: {
-      Helix<double> h;  // the defaults are [P] Sec. 4.1's
-      Reader::read(t, h);
-      return h;
-    }
-    case Kind::hover: {
-      Hover<double> h;
-      Reader::read(t, h);
-      return h;
-    }
-    case Kind::step: {
-      Step s;
-      Reader::read(t, s);
-      return s;
-    }
-    case Kind::waypoints: break;
-  }
-  schema::WaypointsFile w;
-  Reader::read(t, w);
-  return Waypoints(std::move(w.waypoints), w.psi_rad);
+  std::string kind;
+  if (!t.text("kind", kind)) t.missing("kind");
+  std::optional<ReferenceVariant> out;
+  std::vector<std::string> names;
+  schema::reference_kinds([&](const char* name, const auto& defaults) {
+    names.emplace_back(std::string("\"") + name + "\"");
+    if (kind != name) return;
+    auto x = defaults;
+    Reader::read(t, x);
+    out = schema::reference_of(std::move(x));
+  });
+  if (!out) throw LoadFailure{t.path() + ".kind", {}, "unknown value \"" + kind + "\" (one of: " + join(names) + ")"};
+  return std::move(*out);
 }
 
 /// Keys of schema version 1 that version 2 moved (the split of RateParams by law), old path -> new path.

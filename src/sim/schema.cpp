@@ -92,14 +92,18 @@ class Index {
     collect(entries_, sec.prefix(), c.s.loop_rates);
     collect(entries_, sec.prefix(), c.s.controller);
   }
+  /// The reference's keys point into it, or for waypoints (a class built from its table) into a stand-in
+  /// table, which write_back() builds the reference from.
   void section(const schema::Section& sec, ReferenceVariant& r) {
-    if (auto* helix = std::get_if<Helix<double>>(&r)) collect(entries_, sec.prefix(), *helix);
-    else if (auto* hover = std::get_if<Hover<double>>(&r)) collect(entries_, sec.prefix(), *hover);
-    else if (auto* step = std::get_if<Step>(&r)) collect(entries_, sec.prefix(), *step);
-    else {
-      const auto& w = std::get<Waypoints>(r);
-      waypoints_ = WaypointsFile{w.psi_rad(), w.waypoints()};
+    if (auto* w = std::get_if<Waypoints>(&r)) {
+      waypoints_ = schema::table_of(*w);
       collect(entries_, sec.prefix(), *waypoints_);
+    } else {
+      std::visit(
+          [&](auto& table) {
+            if constexpr (!std::is_same_v<std::decay_t<decltype(table)>, Waypoints>) collect(entries_, sec.prefix(), table);
+          },
+          r);
     }
   }
   /// An optional section's keys point into a stand-in (its defaults when the scenario lacks it), which
@@ -153,7 +157,7 @@ class Index {
     if (in(e, &noise_, sizeof noise_)) s_.noise = noise_;
     if (in(e, &motor_, sizeof motor_)) s_.motor = motor_;
     if (waypoints_ && e.path.compare(0, 10, "reference.") == 0)
-      s_.reference = Waypoints(waypoints_->waypoints, waypoints_->psi_rad);
+      s_.reference = schema::reference_of(*waypoints_);
   }
   /// Whether a set through e creates a section the scenario lacks (write_back() adds [noise] or [motor]
   /// with the defaults this index took, the motor's from the plant as it was then).
@@ -313,10 +317,10 @@ std::optional<std::string> key_table(const std::string& name) {
   schema::scenario_sections(tables, d);
   if (tables.out) return tables.out;
   // the tables inside a section: each reference kind, a row of the arrays of tables
-  if (name == "reference.helix") return rows_of(Helix<double>{});
-  if (name == "reference.hover") return rows_of(Hover<double>{});
-  if (name == "reference.step") return rows_of(Step{});
-  if (name == "reference.waypoints") return rows_of(WaypointsFile{});
+  schema::reference_kinds([&](const char* kind, const auto& defaults) {
+    if (name == std::string("reference.") + kind) tables.out = rows_of(defaults);
+  });
+  if (tables.out) return tables.out;
   if (name == "reference.waypoints.row") return rows_of(Waypoint{});
   if (name == "disturbance.steps") return rows_of(DisturbanceStep{});
   if (name == "disturbance.sinusoids") return rows_of(DisturbanceSinusoid{});
@@ -577,22 +581,11 @@ class TomlSections {
   void section(const schema::Section& sec, const ReferenceVariant& r) {
     if (top_) return;
     out_ += "\n[" + std::string(sec.key) + "]\n";
-    TomlWriter w(out_, sec.key);
-    if (const auto* helix = std::get_if<Helix<double>>(&r)) {
-      out_ += "kind = \"helix\"\n";
-      Schema<Helix<double>>::fields(w, *helix);
-    } else if (const auto* hover = std::get_if<Hover<double>>(&r)) {
-      out_ += "kind = \"hover\"\n";
-      Schema<Hover<double>>::fields(w, *hover);
-    } else if (const auto* step = std::get_if<Step>(&r)) {
-      out_ += "kind = \"step\"\n";
-      Schema<Step>::fields(w, *step);
-    } else {
-      const auto& wp = std::get<Waypoints>(r);
-      out_ += "kind = \"waypoints\"\n";
-      const WaypointsFile file{wp.psi_rad(), wp.waypoints()};
-      Schema<WaypointsFile>::fields(w, file);
-    }
+    schema::with_reference(r, [&](const char* kind, const auto& table) {
+      out_ += "kind = " + quoted(kind) + "\n";
+      TomlWriter w(out_, sec.key);
+      Schema<std::decay_t<decltype(table)>>::fields(w, table);
+    });
   }
   /// [disturbance] has no keys of its own: its two terms' tables only.
   void section(const schema::Section& sec, const Disturbances& d) {

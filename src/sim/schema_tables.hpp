@@ -443,6 +443,33 @@ template <> struct Schema<WaypointsFile> {
   }
 };
 
+/// The kinds of [reference]: `kind = NAME` says which table the section's other keys are, each given here
+/// with its defaults (the helix's are [P] Sec. 4.1's). f(name, table) once per kind, in this order.
+template <typename F> void reference_kinds(F&& f) {
+  f("helix", Helix<double>{});
+  f("hover", Hover<double>{});
+  f("step", Step{});
+  f("waypoints", WaypointsFile{});
+}
+/// A reference built from its kind's table, and the table a reference is written as.
+inline ReferenceVariant reference_of(const Helix<double>& h) { return h; }
+inline ReferenceVariant reference_of(const Hover<double>& h) { return h; }
+inline ReferenceVariant reference_of(const Step& s) { return s; }
+inline ReferenceVariant reference_of(WaypointsFile w) { return Waypoints(std::move(w.waypoints), w.psi_rad); }
+template <typename T> struct HeldAs { using type = T; };  ///< the variant's alternative of a kind's table
+template <> struct HeldAs<WaypointsFile> { using type = Waypoints; };
+inline const Helix<double>& table_of(const Helix<double>& h) { return h; }
+inline const Hover<double>& table_of(const Hover<double>& h) { return h; }
+inline const Step& table_of(const Step& s) { return s; }
+inline WaypointsFile table_of(const Waypoints& w) { return {w.psi_rad(), w.waypoints()}; }
+/// f(name, table) for the kind r holds.
+template <typename F> void with_reference(const ReferenceVariant& r, F&& f) {
+  reference_kinds([&](const char* name, const auto& proto) {
+    using Held = typename HeldAs<std::decay_t<decltype(proto)>>::type;
+    if (const auto* held = std::get_if<Held>(&r)) f(name, table_of(*held));
+  });
+}
+
 // ---------------------------------------------------------------------------------------------------
 // Wind, drag, sensors and the estimator (docs/simulator.md, "Wind, drag, sensors and the estimator")
 // ---------------------------------------------------------------------------------------------------
