@@ -115,7 +115,7 @@ class Metadata {
 };
 
 /// Writes one schema table: `# prefix.key=value` per key (Key::output_name()), sub-tables and rows under
-/// their paths. With a pair given, only the tables of [controller] that the pair reads (schema::pair_reads).
+/// their paths. With a pair given, only the tables of [controller] that the pair reads (Key::read_by).
 class MetadataFields {
  public:
   MetadataFields(Metadata& m, std::string prefix, std::optional<ControllerKind> pair = std::nullopt)
@@ -137,7 +137,7 @@ class MetadataFields {
     else m_(prefix_, k.output_name(), "none");
   }
   template <typename T> void table(const schema::Key& k, const T& sub) {
-    if (pair_ && !schema::pair_reads(*pair_, k.name)) return;
+    if (pair_ && !k.read_by_pair(*pair_)) return;
     MetadataFields child(m_, prefix_ + k.name + ".");
     schema::Schema<T>::fields(child, sub);
   }

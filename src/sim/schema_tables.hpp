@@ -56,7 +56,11 @@ struct Key {
   const char* description;
   bool required = false;
   const char* output = nullptr;  ///< its name in the CSV metadata and the JSON summary, when not `name`
+  /// For a table of [controller]: the pairs that read it (nullptr: every pair). The CSV metadata writes a
+  /// table for those only, so a run's file records the gains it flew with and no others.
+  bool (*read_by)(ControllerKind) noexcept = nullptr;
   const char* output_name() const noexcept { return output != nullptr ? output : name; }
+  bool read_by_pair(ControllerKind kind) const noexcept { return read_by == nullptr || read_by(kind); }
 };
 
 template <typename Choice> struct Named {
@@ -272,6 +276,14 @@ template <> struct Schema<IndiParams<double>> {
   }
 };
 
+// The pairs that read a table of [controller] beyond [P]'s (model, position, angle, rate), by their laws.
+inline bool bbi_pairs(ControllerKind k) noexcept { return k.position == PositionLaw::bio_backstepping_integral; }
+inline bool geometric_position_pairs(ControllerKind k) noexcept { return k.position == PositionLaw::geometric; }
+inline bool geometric_attitude_pairs(ControllerKind k) noexcept { return k.attitude == AttitudeLaw::geometric; }
+inline bool px4_position_pairs(ControllerKind k) noexcept { return k.position == PositionLaw::px4; }
+inline bool px4_attitude_pairs(ControllerKind k) noexcept { return k.attitude == AttitudeLaw::px4; }
+inline bool indi_pairs(ControllerKind k) noexcept { return k.attitude == AttitudeLaw::indi; }
+
 /// [controller]'s tables (its `name` is the ControllerKind, read beside them).
 template <> struct Schema<ControllerParams<double>> {
   /// Members without a key of their own: `loops`, which the run sets from LoopRates at its control rate
@@ -282,15 +294,23 @@ template <> struct Schema<ControllerParams<double>> {
     v.table(Key{"position", "", finite, "the position loop, [P] Eq. (10)-(12)"}, p.position);
     v.table(Key{"angle", "", finite, "the angle loop (C6)"}, p.angle);
     v.table(Key{"rate", "", finite, "the rate loop, [P] Eq. (13)-(21)"}, p.rate);
-    v.table(Key{"bio_integral", "", finite, "bbi's disturbance integral (C15); its backstepping part is [controller.position]"},
+    v.table(Key{"bio_integral", "", finite, "bbi's disturbance integral (C15); its backstepping part is [controller.position]",
+                false, nullptr, bbi_pairs},
             p.bio_integral);
-    v.table(Key{"geometric_position", "", finite, "the position loop of lee, [L] Eq. (15)"}, p.geometric_position);
-    v.table(Key{"geometric_attitude", "", finite, "the attitude law of lee and *-lee, [L] Eq. (10)-(16)"},
+    v.table(Key{"geometric_position", "", finite, "the position loop of lee, [L] Eq. (15)", false, nullptr,
+                geometric_position_pairs},
+            p.geometric_position);
+    v.table(Key{"geometric_attitude", "", finite, "the attitude law of lee and *-lee, [L] Eq. (10)-(16)", false,
+                nullptr, geometric_attitude_pairs},
             p.geometric_attitude);
-    v.table(Key{"px4_position", "", finite, "px4's position and velocity loops"}, p.px4_position);
-    v.table(Key{"px4_attitude", "", finite, "px4's attitude P, [B] Sec. 3"}, p.px4_attitude);
-    v.table(Key{"px4_rate", "", finite, "px4's rate PID"}, p.px4_rate);
-    v.table(Key{"indi", "", finite, "the INDI attitude law of *-indi (Smeur et al. 2016, C20)"}, p.indi);
+    v.table(Key{"px4_position", "", finite, "px4's position and velocity loops", false, nullptr, px4_position_pairs},
+            p.px4_position);
+    v.table(Key{"px4_attitude", "", finite, "px4's attitude P, [B] Sec. 3", false, nullptr, px4_attitude_pairs},
+            p.px4_attitude);
+    v.table(Key{"px4_rate", "", finite, "px4's rate PID", false, nullptr, px4_attitude_pairs}, p.px4_rate);
+    v.table(Key{"indi", "", finite, "the INDI attitude law of *-indi (Smeur et al. 2016, C20)", false, nullptr,
+                indi_pairs},
+            p.indi);
   }
 };
 
@@ -731,16 +751,4 @@ template <typename V, typename S> void scenario_sections(V& v, S& s) {
                     ReadBy::estimator},
             s.estimator_gains);
 }
-/// The tables of [controller] beyond [P]'s (model, position, angle, rate) that the pair `kind` reads: the
-/// CSV metadata writes these only, so a run's file records the gains it flew with and no others.
-inline bool pair_reads(ControllerKind kind, std::string_view table) noexcept {
-  if (table == "bio_integral") return kind.position == PositionLaw::bio_backstepping_integral;
-  if (table == "geometric_position") return kind.position == PositionLaw::geometric;
-  if (table == "geometric_attitude") return kind.attitude == AttitudeLaw::geometric;
-  if (table == "px4_position") return kind.position == PositionLaw::px4;
-  if (table == "px4_attitude" || table == "px4_rate") return kind.attitude == AttitudeLaw::px4;
-  if (table == "indi") return kind.attitude == AttitudeLaw::indi;
-  return true;
-}
-
 }  // namespace bioquad::sim::schema

@@ -6,6 +6,7 @@
 #include <bioquad/sim/scenario_file.hpp>
 #include <bioquad/sim/schema.hpp>
 #include <bioquad/sim/csv.hpp>
+#include <bioquad/sim/external_controller.hpp>
 #include <bioquad/sim/output.hpp>
 
 #include "../../src/sim/schema_tables.hpp"
@@ -553,6 +554,32 @@ TEST(Sections, TheCsvMetadataHoldsEverySectionTheRunReads) {
         p = end;
       }
     }
+  }
+}
+
+TEST(Sections, TheCsvMetadataHoldsTheTablesOfThePairItFliesOnly) {
+  // GIVEN a pair WHEN its run's metadata is written THEN the tables of [controller] beyond [P]'s are those
+  // of its two laws (listed here by hand from docs/controllers.md, not from the schema).
+  const std::vector<std::pair<const char*, std::set<std::string>>> expected = {
+      {"bb-bsmc", {}},
+      {"bbi-sat", {"bio_integral"}},
+      {"lee", {"geometric_position", "geometric_attitude"}},
+      {"bb-lee", {"geometric_attitude"}},
+      {"px4", {"px4_position", "px4_attitude", "px4_rate"}},
+      {"px4-indi", {"px4_position", "indi"}},
+      {"lee-indi", {"geometric_position", "indi"}},
+  };
+  const std::set<std::string> beyond = {"bio_integral", "geometric_position", "geometric_attitude", "px4_position",
+                                        "px4_attitude", "px4_rate", "indi"};
+  for (const auto& [pair, tables] : expected) {
+    Scenario s = default_scenario("p");
+    s.duration_s = 1;
+    ASSERT_FALSE(set_controller_by_name(s, pair)) << pair;
+    std::set<std::string> written;
+    for (const std::string& line : metadata_lines(s))
+      for (const std::string& t : beyond)
+        if (line.rfind("controller." + t + ".", 0) == 0) written.insert(t);
+    EXPECT_EQ(written, tables) << pair;
   }
 }
 
