@@ -21,7 +21,10 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <string>
 #include <string_view>
+#include <type_traits>
 
 namespace bioquad::sim::schema {
 
@@ -53,7 +56,11 @@ struct Key {
   const char* description;
   bool required = false;
   const char* output = nullptr;  ///< its name in the CSV metadata and the JSON summary, when not `name`
+  /// For a table of [controller]: the pairs that read it (nullptr: every pair). The CSV metadata writes a
+  /// table for those only, so a run's file records the gains it flew with and no others.
+  bool (*read_by)(ControllerKind) noexcept = nullptr;
   const char* output_name() const noexcept { return output != nullptr ? output : name; }
+  bool read_by_pair(ControllerKind kind) const noexcept { return read_by == nullptr || read_by(kind); }
 };
 
 template <typename Choice> struct Named {
@@ -269,6 +276,14 @@ template <> struct Schema<IndiParams<double>> {
   }
 };
 
+// The pairs that read a table of [controller] beyond [P]'s (model, position, angle, rate), by their laws.
+inline bool bbi_pairs(ControllerKind k) noexcept { return k.position == PositionLaw::bio_backstepping_integral; }
+inline bool geometric_position_pairs(ControllerKind k) noexcept { return k.position == PositionLaw::geometric; }
+inline bool geometric_attitude_pairs(ControllerKind k) noexcept { return k.attitude == AttitudeLaw::geometric; }
+inline bool px4_position_pairs(ControllerKind k) noexcept { return k.position == PositionLaw::px4; }
+inline bool px4_attitude_pairs(ControllerKind k) noexcept { return k.attitude == AttitudeLaw::px4; }
+inline bool indi_pairs(ControllerKind k) noexcept { return k.attitude == AttitudeLaw::indi; }
+
 /// [controller]'s tables (its `name` is the ControllerKind, read beside them).
 template <> struct Schema<ControllerParams<double>> {
   /// Members without a key of their own: `loops`, which the run sets from LoopRates at its control rate
@@ -279,15 +294,23 @@ template <> struct Schema<ControllerParams<double>> {
     v.table(Key{"position", "", finite, "the position loop, [P] Eq. (10)-(12)"}, p.position);
     v.table(Key{"angle", "", finite, "the angle loop (C6)"}, p.angle);
     v.table(Key{"rate", "", finite, "the rate loop, [P] Eq. (13)-(21)"}, p.rate);
-    v.table(Key{"bio_integral", "", finite, "bbi's disturbance integral (C15); its backstepping part is [controller.position]"},
+    v.table(Key{"bio_integral", "", finite, "bbi's disturbance integral (C15); its backstepping part is [controller.position]",
+                false, nullptr, bbi_pairs},
             p.bio_integral);
-    v.table(Key{"geometric_position", "", finite, "the position loop of lee, [L] Eq. (15)"}, p.geometric_position);
-    v.table(Key{"geometric_attitude", "", finite, "the attitude law of lee and *-lee, [L] Eq. (10)-(16)"},
+    v.table(Key{"geometric_position", "", finite, "the position loop of lee, [L] Eq. (15)", false, nullptr,
+                geometric_position_pairs},
+            p.geometric_position);
+    v.table(Key{"geometric_attitude", "", finite, "the attitude law of lee and *-lee, [L] Eq. (10)-(16)", false,
+                nullptr, geometric_attitude_pairs},
             p.geometric_attitude);
-    v.table(Key{"px4_position", "", finite, "px4's position and velocity loops"}, p.px4_position);
-    v.table(Key{"px4_attitude", "", finite, "px4's attitude P, [B] Sec. 3"}, p.px4_attitude);
-    v.table(Key{"px4_rate", "", finite, "px4's rate PID"}, p.px4_rate);
-    v.table(Key{"indi", "", finite, "the INDI attitude law of *-indi (Smeur et al. 2016, C20)"}, p.indi);
+    v.table(Key{"px4_position", "", finite, "px4's position and velocity loops", false, nullptr, px4_position_pairs},
+            p.px4_position);
+    v.table(Key{"px4_attitude", "", finite, "px4's attitude P, [B] Sec. 3", false, nullptr, px4_attitude_pairs},
+            p.px4_attitude);
+    v.table(Key{"px4_rate", "", finite, "px4's rate PID", false, nullptr, px4_attitude_pairs}, p.px4_rate);
+    v.table(Key{"indi", "", finite, "the INDI attitude law of *-indi (Smeur et al. 2016, C20)", false, nullptr,
+                indi_pairs},
+            p.indi);
   }
 };
 
@@ -439,6 +462,33 @@ template <> struct Schema<WaypointsFile> {
     v.rows(Key{"waypoints", "", finite, "at least 2 tables { t_s, p_W, v_W = 0, a_W = 0 }", true}, p.waypoints);
   }
 };
+
+/// The kinds of [reference]: `kind = NAME` says which table the section's other keys are, each given here
+/// with its defaults (the helix's are [P] Sec. 4.1's). f(name, table) once per kind, in this order.
+template <typename F> void reference_kinds(F&& f) {
+  f("helix", Helix<double>{});
+  f("hover", Hover<double>{});
+  f("step", Step{});
+  f("waypoints", WaypointsFile{});
+}
+/// A reference built from its kind's table, and the table a reference is written as.
+inline ReferenceVariant reference_of(const Helix<double>& h) { return h; }
+inline ReferenceVariant reference_of(const Hover<double>& h) { return h; }
+inline ReferenceVariant reference_of(const Step& s) { return s; }
+inline ReferenceVariant reference_of(WaypointsFile w) { return Waypoints(std::move(w.waypoints), w.psi_rad); }
+template <typename T> struct HeldAs { using type = T; };  ///< the variant's alternative of a kind's table
+template <> struct HeldAs<WaypointsFile> { using type = Waypoints; };
+inline const Helix<double>& table_of(const Helix<double>& h) { return h; }
+inline const Hover<double>& table_of(const Hover<double>& h) { return h; }
+inline const Step& table_of(const Step& s) { return s; }
+inline WaypointsFile table_of(const Waypoints& w) { return {w.psi_rad(), w.waypoints()}; }
+/// f(name, table) for the kind r holds.
+template <typename F> void with_reference(const ReferenceVariant& r, F&& f) {
+  reference_kinds([&](const char* name, const auto& proto) {
+    using Held = typename HeldAs<std::decay_t<decltype(proto)>>::type;
+    if (const auto* held = std::get_if<Held>(&r)) f(name, table_of(*held));
+  });
+}
 
 // ---------------------------------------------------------------------------------------------------
 // Wind, drag, sensors and the estimator (docs/simulator.md, "Wind, drag, sensors and the estimator")
@@ -606,16 +656,99 @@ template <typename V, typename S> void run_settings(V& v, S& s) {
   integrator_fields(v, s, s.method == Method::rk4);
 }
 
-/// The tables of [controller] beyond [P]'s (model, position, angle, rate) that the pair `kind` reads: the
-/// CSV metadata writes these only, so a run's file records the gains it flew with and no others.
-inline bool pair_reads(ControllerKind kind, std::string_view table) noexcept {
-  if (table == "bio_integral") return kind.position == PositionLaw::bio_backstepping_integral;
-  if (table == "geometric_position") return kind.position == PositionLaw::geometric;
-  if (table == "geometric_attitude") return kind.attitude == AttitudeLaw::geometric;
-  if (table == "px4_position") return kind.position == PositionLaw::px4;
-  if (table == "px4_attitude" || table == "px4_rate") return kind.attitude == AttitudeLaw::px4;
-  if (table == "indi") return kind.attitude == AttitudeLaw::indi;
-  return true;
+// ---------------------------------------------------------------------------------------------------
+// The scenario's sections
+// ---------------------------------------------------------------------------------------------------
+/// Which runs read a section: the CSV metadata writes a section only for the runs that read it.
+enum class ReadBy { every_run, estimator };  ///< estimator: only with estimator = "complementary"
+
+/// One section of a scenario file: a [table], or keys at the file's top level (key "").
+struct Section {
+  const char* key;       ///< its TOML table ("" for keys at the top level), the prefix of its key paths
+  const char* comment;   ///< one line: what it is (its header's comment in --dump-scenario)
+  int metadata_rank;     ///< its place in the CSV metadata, which keeps its historical order; -1: not written
+  ReadBy read_by = ReadBy::every_run;
+  const char* absent = nullptr;  ///< for a section a scenario may lack: what a run without it does
+  /// The prefix of its key paths: "vehicle." or "" at the top level.
+  std::string prefix() const { return *key == '\0' ? std::string() : std::string(key) + "."; }
+};
+
+/// Keys that are members of Scenario itself, read through one of the fields functions above.
+template <typename Fields, typename S> struct ScenarioKeys { S& s; };
+struct PresetKeys {
+  template <typename V, typename S> static void fields(V& v, S& s) { preset_fields(v, s); }
+};
+struct TimingKeys {
+  template <typename V, typename S> static void fields(V& v, S& s) { timing_fields(v, s); }
+};
+struct IntegratorKeys {
+  template <typename V, typename S> static void fields(V& v, S& s, bool with_substeps = true) {
+    integrator_fields(v, s, with_substeps);
+  }
+};
+struct EstimatorKeys {
+  template <typename V, typename S> static void fields(V& v, S& s) { estimator_fields(v, s); }
+};
+template <typename Fields, typename S> ScenarioKeys<Fields, S> keys(S& s) { return {s}; }
+
+/// [controller]: the pair's name, the loops' rates and the parameter tables (Schema<LoopRates>, then
+/// Schema<ControllerParams>).
+template <typename S> struct ControllerSection { S& s; };
+
+/// A section a scenario may lack (std::optional), with what its keys default to when a file gives it.
+template <typename T> struct OptionalSection {
+  std::optional<T>& member;  ///< const for the writers
+  T defaults;
+};
+template <typename T> struct OptionalSection<const T> {
+  const std::optional<T>& member;
+  T defaults;
+};
+
+/// [motor]'s defaults: unless given, the rotors start at the plant's hover speed (the vehicle starts trimmed).
+inline MotorLag motor_defaults(const VehicleParams<double>& plant) {
+  MotorLag m;
+  m.initial_speed_radps = Vec4<double>::Constant(plant.hover_rotor_speed());
+  return m;
 }
 
+/// Whether a section is off (the CSV metadata then writes `key=none`): only the wind and the drag can be.
+inline bool section_off(const WindParams& w) { return w.severity == TurbulenceSeverity::none && w.mean_W.isZero(0); }
+inline bool section_off(const AeroParams<double>& a) { return !a.enabled(); }
+template <typename T> bool section_off(const T&) { return false; }
+
+template <typename T, typename S> using Member = std::conditional_t<std::is_const_v<S>, const T, T>;
+
+/// Every section of a scenario file, in the order the loader reads them (its "unknown key" message lists
+/// them so): v.section(Section, member) once per section, where member is a table's struct, a
+/// ScenarioKeys<...>, a ControllerSection, the ReferenceVariant or an OptionalSection. The loader,
+/// validate(), the numeric key paths, --dump-scenario, the CSV metadata and docs/scenarios.md walk this.
+template <typename V, typename S> void scenario_sections(V& v, S& s) {
+  v.section(Section{"", "the file's top level: what its keys default to", -1}, keys<PresetKeys>(s));
+  v.section(Section{"", "the file's top level: the run's timing", 0}, keys<TimingKeys>(s));
+  v.section(Section{"integrator", "CVODE (docs/simulator.md, \"Integrator\")", 1}, keys<IntegratorKeys>(s));
+  v.section(Section{"vehicle", "the plant, [P] Table 1", 5}, s.vehicle);
+  v.section(Section{"controller",
+                    "the pair and its parameters; [controller.model] is the controller's model of the plant", 6},
+            ControllerSection<S>{s});
+  v.section(Section{"initial_state", "the plant's state at t = 0", 4}, s.initial_state);
+  v.section(Section{"reference", "the reference the controller tracks (required)", 3}, s.reference);
+  v.section(Section{"disturbance", "forces and moments on the plant", 2}, s.disturbance);
+  v.section(Section{"noise", "seeded sensor noise", 7, ReadBy::every_run, "the controller measures the exact state"},
+            OptionalSection<Member<SensorNoise, S>>{s.noise, SensorNoise{}});
+  v.section(Section{"motor", "first-order rotor dynamics", 8, ReadBy::every_run,
+                    "the rotors follow their commands at once"},
+            OptionalSection<Member<MotorLag, S>>{s.motor, motor_defaults(s.vehicle)});
+  v.section(Section{"limits", "safety limits; absent: no limit", 9}, s.limits);
+  v.section(Section{"", "the file's top level: what the controller reads", 12}, keys<EstimatorKeys>(s));
+  v.section(Section{"wind", "mean wind and Dryden turbulence; it acts through [drag] only", 10}, s.wind);
+  v.section(Section{"drag", "rotor and body drag on the air-relative velocity; 0: none", 11}, s.drag);
+  v.section(Section{"imu", "the IMU (read with estimator = \"complementary\")", 13, ReadBy::estimator}, s.imu);
+  v.section(Section{"position_sensor", "the position sensor (read with estimator = \"complementary\")", 14,
+                    ReadBy::estimator},
+            s.position_sensor);
+  v.section(Section{"estimator_gains", "the estimator's gains (read with estimator = \"complementary\")", 15,
+                    ReadBy::estimator},
+            s.estimator_gains);
+}
 }  // namespace bioquad::sim::schema
