@@ -51,8 +51,8 @@ bool parse_shard(const std::string& text, long long& k, long long& m) {
   const char* b = text.data();
   const auto [e1, c1] = std::from_chars(b, b + slash, k);
   const auto [e2, c2] = std::from_chars(b + slash + 1, b + text.size(), m);
-  return c1 == std::errc() && c2 == std::errc() && e1 == b + slash && e2 == b + text.size() && slash > 0 &&
-         m >= 1 && k >= 1 && k <= m;
+  return c1 == std::errc() && c2 == std::errc() && e1 == b + slash && e2 == b + text.size() && slash > 0 && m >= 1 &&
+         k >= 1 && k <= m;
 }
 
 /// The exit codes of a CLI11 parse: help and version print and exit 0, anything else is bad input.
@@ -91,10 +91,11 @@ int write_output(OutputSet& files, const std::string& label, const std::string& 
 }
 
 int merge_main(int argc, char** argv) {
-  CLI::App app("bioquad_campaign merge: joins the rows files of a campaign's shards into one, sorted by flight "
-               "and controller; refuses a set with a missing or a duplicated flight, or files of different "
-               "campaigns",
-               "bioquad_campaign merge");
+  CLI::App app(
+      "bioquad_campaign merge: joins the rows files of a campaign's shards into one, sorted by flight "
+      "and controller; refuses a set with a missing or a duplicated flight, or files of different "
+      "campaigns",
+      "bioquad_campaign merge");
   app.footer(exit_status_help);
   std::string out;
   std::vector<std::string> inputs;
@@ -131,7 +132,8 @@ void define(CLI::App& app, Options& o) {
   const std::string& linked = external_code_notice();
   app.footer(std::string(exit_status_help) + (linked.empty() ? "" : "\n" + linked));
   app.add_option("file", o.file, "Campaign file FILE.toml")->required();
-  o.out_opt = app.add_option("--out", o.out, "Rows file (CSV, one row per flight and controller); must not exist unless --resume");
+  o.out_opt = app.add_option("--out", o.out,
+                             "Rows file (CSV, one row per flight and controller); must not exist unless --resume");
   app.add_option("--threads", o.threads, "Worker threads (default: the machine's cores)")->check(CLI::Range(1, 1024));
   app.add_option("--shard", o.shard, "Fly shard K of M (1-based), e.g. --shard 3/8")->capture_default_str();
   app.add_option("--engine", o.engine,
@@ -149,16 +151,19 @@ void define(CLI::App& app, Options& o) {
                                       "With --rerun: also write the flight's complete scenario file there ('-': "
                                       "standard output); bioquad_sim --scenario FILE flies it");
   app.add_flag("--quiet", o.quiet, "No progress on stderr");
-  app.set_version_flag("--version", std::string("bioquad_campaign ") + BIOQUAD_VERSION_STRING + (linked.empty() ? "" : "\n" + linked));
+  app.set_version_flag(
+      "--version", std::string("bioquad_campaign ") + BIOQUAD_VERSION_STRING + (linked.empty() ? "" : "\n" + linked));
 }
 
 int rerun_main(const Options& o, const Campaign& c) {
   if (o.rerun >= c.flights)
-    return usage_error("--rerun: flight " + std::to_string(o.rerun) + " is not in [0, " + std::to_string(c.flights) + ")");
+    return usage_error("--rerun: flight " + std::to_string(o.rerun) + " is not in [0, " + std::to_string(c.flights) +
+                       ")");
   std::size_t ci = c.controllers.size();
   for (std::size_t i = 0; i < c.controllers.size(); ++i)
     if (c.controllers[i].name == o.controller) ci = i;
-  if (ci == c.controllers.size()) return usage_error("--controller: '" + o.controller + "' is not a controller of the campaign");
+  if (ci == c.controllers.size())
+    return usage_error("--controller: '" + o.controller + "' is not a controller of the campaign");
   const FlightSample f = sample_flight(c, o.rerun);
   if (o.scenario_out_opt->count() > 0) {
     install_temp_cleanup();  // SIGINT and SIGTERM too: nothing here to finish, only a temporary to remove
@@ -170,7 +175,8 @@ int rerun_main(const Options& o, const Campaign& c) {
     const std::string text = "# flight " + std::to_string(o.rerun) + " of campaign '" + one_line(c.name) +
                              "' (fingerprint " + c.fingerprint + ") with " + c.controllers[ci].name + "\n" +
                              scenario_toml(*s);
-    if (const int status = write_output(files, "--scenario-out", o.scenario_out, text); status != exit_ok) return status;
+    if (const int status = write_output(files, "--scenario-out", o.scenario_out, text); status != exit_ok)
+      return status;
     if (o.scenario_out == "-") return finish_stdout(exit_ok);
   }
   std::printf("%s\n", rerun_command(c, f, ci).c_str());
@@ -196,8 +202,11 @@ int run_main(const Options& o, const Campaign& c, long long k, long long m) {
   std::string error;
   bool io = false;
   std::set<RowKey> done;
-  RowsScope scope{{}, run.first, run.last,
-                  "shard " + shard_text + ", flights [" + std::to_string(run.first) + ", " + std::to_string(run.last) + ")"};
+  RowsScope scope{
+      {},
+      run.first,
+      run.last,
+      "shard " + shard_text + ", flights [" + std::to_string(run.first) + ", " + std::to_string(run.last) + ")"};
   for (const CampaignController& k : c.controllers) scope.controllers.push_back(k.name);
   std::optional<RowsWriter> rows;
   if (std::optional<std::string> problem = check_campaign_outputs(o.file, c, run, o.out, made_dir)) error = *problem;
@@ -225,18 +234,20 @@ int run_main(const Options& o, const Campaign& c, long long k, long long m) {
 }
 
 int campaign_main(int argc, char** argv) {
-  CLI::App app("bioquad_campaign: randomized flights of a scenario per controller, sharded (docs/campaign.md)\n"
-               "  bioquad_campaign FILE.toml --out ROWS.csv [--threads N] [--shard K/M] [--resume]\n"
-               "  bioquad_campaign FILE.toml --rerun I --controller NAME\n"
-               "  bioquad_campaign merge --out ALL.csv SHARD.csv...",
-               "bioquad_campaign");
+  CLI::App app(
+      "bioquad_campaign: randomized flights of a scenario per controller, sharded (docs/campaign.md)\n"
+      "  bioquad_campaign FILE.toml --out ROWS.csv [--threads N] [--shard K/M] [--resume]\n"
+      "  bioquad_campaign FILE.toml --rerun I --controller NAME\n"
+      "  bioquad_campaign merge --out ALL.csv SHARD.csv...",
+      "bioquad_campaign");
   Options o;
   define(app, o);
   if (auto status = parse(app, argc, argv)) return *status;
   long long k = 1, m = 1;
   if (o.engine != "scalar" && o.engine != "batch")
     return usage_error("--engine: '" + o.engine + "' is not an engine (scalar or batch)");
-  if (!parse_shard(o.shard, k, m)) return usage_error("--shard: '" + o.shard + "' is not K/M with whole numbers 1 <= K <= M");
+  if (!parse_shard(o.shard, k, m))
+    return usage_error("--shard: '" + o.shard + "' is not K/M with whole numbers 1 <= K <= M");
   if (o.rerun_opt->count() > 0 && o.out_opt->count() > 0)
     return usage_error("--rerun cannot be combined with --out (it only prints, then exits)");
   if (o.scenario_out_opt->count() > 0 && o.rerun_opt->count() == 0)

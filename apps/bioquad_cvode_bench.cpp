@@ -37,9 +37,10 @@ void print_row(const Row& row) {
   const RunResult& r = row.result;
   const SolverStats& st = r.stats;
   const double per_sample = double(st.rhs_evals) / double(std::max<long long>(1, control_steps(s)));
-  std::printf("| %-5s | %-16s | %5.0e | %5.0e | %-8s | %8.3f | %10lld | %11lld | %6.2f | %8lld | %7lld | %9.3g | %6.2f |\n",
-              method_name(s.method), restart_name(row.restart), s.rtol, s.atol, status_name(r.status), r.wall_s,
-              st.steps, st.rhs_evals, per_sample, st.err_test_fails, st.jac_evals, row.error_m, row.at_s);
+  std::printf(
+      "| %-5s | %-16s | %5.0e | %5.0e | %-8s | %8.3f | %10lld | %11lld | %6.2f | %8lld | %7lld | %9.3g | %6.2f |\n",
+      method_name(s.method), restart_name(row.restart), s.rtol, s.atol, status_name(r.status), r.wall_s, st.steps,
+      st.rhs_evals, per_sample, st.err_test_fails, st.jac_evals, row.error_m, row.at_s);
   std::fflush(stdout);
 }
 
@@ -58,8 +59,8 @@ void write_json(std::FILE* f, const Scenario& base, double reference_rtol, const
                  "\"max_position_error_m\": %.6g, \"at_t_s\": %.6g}%s\n",
                  method_name(row.scenario.method), restart_name(row.restart), row.scenario.rtol, row.scenario.atol,
                  row.reference ? "true" : "false", status_name(row.result.status), row.result.wall_s, st.segments,
-                 st.steps, st.rhs_evals, st.err_test_fails, st.nonlin_conv_fails, st.jac_evals, row.error_m,
-                 row.at_s, i + 1 < rows.size() ? "," : "");
+                 st.steps, st.rhs_evals, st.err_test_fails, st.nonlin_conv_fails, st.jac_evals, row.error_m, row.at_s,
+                 i + 1 < rows.size() ? "," : "");
   }
   std::fprintf(f, "  ]\n}\n");
 }
@@ -130,14 +131,15 @@ int main(int argc, char** argv) {
   std::printf("%s, %s, %g s at %g Hz; error: max |p - p_ref| over all control samples, reference Adams rtol %g\n\n",
               base->name.c_str(), bioquad::controller_name(base->kind), base->duration_s, base->control_rate_hz,
               reference_rtol);
-  std::printf("| method | restart | rtol | atol | status | wall [s] | steps | RHS evals | RHS / sample | err-test fails "
-              "| Jacobians | error [m] | at t [s] |\n");
+  std::printf(
+      "| method | restart | rtol | atol | status | wall [s] | steps | RHS evals | RHS / sample | err-test fails "
+      "| Jacobians | error [m] | at t [s] |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<Row> rows;
   const Scenario reference_scenario = with(*base, Method::adams, reference_rtol);
   PositionLog reference(control_steps(*base) + 1);
-  rows.push_back({reference_scenario, Restart::reinit, Simulator(reference_scenario, Restart::reinit).run(reference),
-                  0, 0, true});
+  rows.push_back(
+      {reference_scenario, Restart::reinit, Simulator(reference_scenario, Restart::reinit).run(reference), 0, 0, true});
   print_row(rows.back());
 
   for (const std::string& m : methods) {

@@ -1,5 +1,6 @@
 // bioquad_schema_doc: the key tables of docs/scenarios.md, generated from the scenario schema
-// (src/sim/scenario/include/bioquad/sim/schema_tables.hpp). Each table sits between `<!-- schema:NAME -->` and `<!-- /schema -->`.
+// (src/sim/scenario/include/bioquad/sim/schema_tables.hpp). Each table sits between `<!-- schema:NAME -->` and `<!--
+// /schema -->`.
 //   bioquad_schema_doc --check docs/scenarios.md   exit 1 (and say so) when the committed tables are stale
 //   bioquad_schema_doc --write docs/scenarios.md   regenerate them in place
 // Exit status: 0 done (or current), 1 stale, 2 usage or file error.

@@ -48,14 +48,13 @@ int usage_error(const std::string& what) { return program.error(exit_usage, what
 /// disk, a closed descriptor) is an error, not a success.
 int finish_stdout(int status) { return program.finish_stdout(status, exit_fault, exit_usage); }
 
-
 struct Options {
   std::string scenario, dump, controller, out, summary, seed, integrator;
   double duration_s = 0, rate_hz = 0, log_rate_hz = 0, rtol = 0, atol = 0;
   long long substeps = 0;
   CLI::Option *duration = nullptr, *rate = nullptr, *log_rate = nullptr, *rtol_opt = nullptr, *atol_opt = nullptr,
-              *seed_opt = nullptr, *out_opt = nullptr, *summary_opt = nullptr, *dump_opt = nullptr,
-              *list_opt = nullptr, *substeps_opt = nullptr, *set_opt = nullptr;
+              *seed_opt = nullptr, *out_opt = nullptr, *summary_opt = nullptr, *dump_opt = nullptr, *list_opt = nullptr,
+              *substeps_opt = nullptr, *set_opt = nullptr;
   std::vector<std::string> sets;  ///< --set KEY=VALUE, in order
   bool list = false, quiet = false;
 };
@@ -63,8 +62,9 @@ struct Options {
 void define(CLI::App& app, Options& o) {
   app.add_option("--scenario", o.scenario, "Built-in scenario (see --list) or a scenario file FILE.toml");
   o.dump_opt = app.add_option("--dump-scenario", o.dump, "Print a built-in scenario as a file to start from, then exit")
-      ->check(one_of("scenario", scenario_names()));
-  app.add_option("--controller", o.controller, "Controller pair, or a controller of the Crazyflie firmware (default: the scenario's)")
+                   ->check(one_of("scenario", scenario_names()));
+  app.add_option("--controller", o.controller,
+                 "Controller pair, or a controller of the Crazyflie firmware (default: the scenario's)")
       ->check(controller_name_check());
   o.out_opt = app.add_option("--out", o.out, "Trajectory CSV ('-': standard output); none if omitted");
   o.summary_opt = app.add_option("--summary", o.summary, "Write the summary metrics as JSON ('-': standard output)");
@@ -72,21 +72,28 @@ void define(CLI::App& app, Options& o) {
                    ->check(in_range<double>(duration_range));
   o.rate = app.add_option("--rate", o.rate_hz, "Control rate [Hz] (default: the scenario's)")
                ->check(in_range<double>(control_rate_range));
-  o.log_rate = app.add_option("--log-rate", o.log_rate_hz, "CSV row rate [Hz]; must divide --rate (default: the scenario's)")
-                   ->check(in_range<double>(log_rate_range));
+  o.log_rate =
+      app.add_option("--log-rate", o.log_rate_hz, "CSV row rate [Hz]; must divide --rate (default: the scenario's)")
+          ->check(in_range<double>(log_rate_range));
   app.add_option("--integrator", o.integrator, "Integrator method (default: the scenario's)")
       ->check(one_of("integrator", method_names()));
-  o.rtol_opt = app.add_option("--rtol", o.rtol, "Relative tolerance (CVODE, dopri5)")->check(in_range<double>(rtol_range));
-  o.atol_opt = app.add_option("--atol", o.atol, "Absolute tolerance (CVODE, dopri5)")->check(in_range<double>(atol_range));
+  o.rtol_opt =
+      app.add_option("--rtol", o.rtol, "Relative tolerance (CVODE, dopri5)")->check(in_range<double>(rtol_range));
+  o.atol_opt =
+      app.add_option("--atol", o.atol, "Absolute tolerance (CVODE, dopri5)")->check(in_range<double>(atol_range));
   o.substeps_opt = app.add_option("--substeps", o.substeps, "rk4 steps per control period (default: the scenario's)")
                        ->check(in_range<long long>(substeps_range));
-  o.seed_opt = app.add_option("--seed", o.seed, "Seed of the sensor noise (default: the scenario's)")->check(seed_number())->type_name("UINT");
-  o.set_opt = app.add_option("--set", o.sets, "KEY=VALUE: set a numeric scenario key, e.g. vehicle.mass_kg=0.2 (repeatable)")
-      ->take_all();
+  o.seed_opt = app.add_option("--seed", o.seed, "Seed of the sensor noise (default: the scenario's)")
+                   ->check(seed_number())
+                   ->type_name("UINT");
+  o.set_opt =
+      app.add_option("--set", o.sets, "KEY=VALUE: set a numeric scenario key, e.g. vehicle.mass_kg=0.2 (repeatable)")
+          ->take_all();
   o.list_opt = app.add_flag("--list", o.list, "List the scenarios and controllers, then exit");
   app.add_flag("--quiet", o.quiet, "No progress and no summary table on stderr");
   const std::string& linked = external_code_notice();
-  app.set_version_flag("--version", std::string("bioquad_sim ") + BIOQUAD_VERSION_STRING + (linked.empty() ? "" : "\n" + linked));
+  app.set_version_flag("--version",
+                       std::string("bioquad_sim ") + BIOQUAD_VERSION_STRING + (linked.empty() ? "" : "\n" + linked));
   if (!linked.empty()) app.footer(linked);
 }
 
@@ -191,8 +198,9 @@ int run(int argc, char** argv) {
   Scenario s;
   if (auto problem = configure(o, s)) return usage_error(*problem);
   FlightOutputs files;
-  if (auto problem = files.open(is_scenario_file(o.scenario) ? o.scenario : "", o.out_opt->count() > 0 ? &o.out : nullptr,
-                                o.summary_opt->count() > 0 ? &o.summary : nullptr))
+  if (auto problem =
+          files.open(is_scenario_file(o.scenario) ? o.scenario : "", o.out_opt->count() > 0 ? &o.out : nullptr,
+                     o.summary_opt->count() > 0 ? &o.summary : nullptr))
     return usage_error(*problem);
   return simulate(o, s, files);
 }

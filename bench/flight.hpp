@@ -36,7 +36,8 @@ struct Flight {
 
 inline Flight fly(ControllerKind kind) {
   // [P]'s literal rate laws need 10 kHz (C11); every other pair flies at the firmware rate
-  const bool firmware_rate = kind.attitude != AttitudeLaw::euler_angle_loop || kind.rate == RateLaw::bio_sliding_mode_firmware;
+  const bool firmware_rate =
+      kind.attitude != AttitudeLaw::euler_angle_loop || kind.rate == RateLaw::bio_sliding_mode_firmware;
   Flight f{kind, firmware_rate ? firmware_preset<double>() : paper_preset<double>(), {}};
   const double dt = 1.0 / f.preset.control_rate_hz;
   Controller<double> ctl(kind, f.preset.controller);

@@ -199,7 +199,8 @@ template <typename S> void BM_mixer_mix_saturated(benchmark::State& state) {
   const RotorAllocation<S> mixer = RotorAllocation<S>::make(cast<S>(f.preset.controller.model));
   std::vector<Wrench<S>> commands;
   for (const Record& r : f.samples)
-    commands.push_back({S(3 * r.out.command.thrust_N), (r.out.command.tau_B * 50 + Vec3<double>(0.5, -0.3, 0.1)).cast<S>()});
+    commands.push_back(
+        {S(3 * r.out.command.thrust_N), (r.out.command.tau_B * 50 + Vec3<double>(0.5, -0.3, 0.1)).cast<S>()});
   std::size_t i = 0;
   for (auto _ : state) {
     MixerOutput<S> out = mix(mixer, commands[i]);
@@ -223,7 +224,8 @@ template <typename S> void BM_mixer_wrench(benchmark::State& state) {
 
 void register_all() {
   for (const NamedControllerKind& k : controller_kinds) {
-    benchmark::RegisterBenchmark((std::string("cascade_step/double/") + k.name).c_str(), BM_cascade_step<double>, k.kind);
+    benchmark::RegisterBenchmark((std::string("cascade_step/double/") + k.name).c_str(), BM_cascade_step<double>,
+                                 k.kind);
     benchmark::RegisterBenchmark((std::string("cascade_step/float/") + k.name).c_str(), BM_cascade_step<float>, k.kind);
   }
   for (const char* name : {"bb-fbsmc", "bbi-fbsmc", "lee", "px4", "bbi-lee"}) {

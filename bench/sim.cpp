@@ -145,7 +145,8 @@ void register_all() {
           ->Unit(benchmark::kMillisecond)
           ->Iterations(1)
           ->UseRealTime()
-          ->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
+          ->ComputeStatistics("min",
+                              [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
     }
   benchmark::RegisterBenchmark("csv/format_doubles", BM_format_doubles);
 }

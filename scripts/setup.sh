@@ -6,7 +6,8 @@
 #   scripts/setup.sh          what the main job (scripts/run.sh) needs: compiler, libraries, .venv with
 #                             scripts/requirements.txt (plots, the bioquad package's build)
 #   scripts/setup.sh --test   also the test command's tools (scripts/test.sh): the ARM toolchain, QEMU,
-#                             clang for the fuzz test, and scripts/requirements-test.txt in .venv
+#                             clang for the fuzz test, clang-format, and scripts/requirements-test.txt
+#                             in .venv
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -28,6 +29,7 @@ if [ "$mode" = test ]; then
     libbenchmark-dev
     gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi qemu-system-arm
     clang libclang-rt-14-dev
+    clang-format-14  # the tree's format, checked by ctest format_check (scripts/format.sh)
     parallel  # GNU parallel: the campaign recipe of docs/campaign.md, run by tests/sim/test_campaign_cli.py
     swig  # the Python bindings of the Crazyflie firmware's controllers, for its own tests (tests/crazyflie/)
   )

@@ -73,6 +73,11 @@ target_compile_options(test_firmware_config PRIVATE -fno-exceptions -fno-rtti ${
 add_test(NAME firmware_config COMMAND test_firmware_config)
 set_tests_properties(firmware_config PROPERTIES COST 22)  # started early: tests/sim/CMakeLists.txt, COST
 
+# The tree is formatted with its .clang-format (scripts/format.sh; clang-format 14, which scripts/setup.sh
+# --test installs; skipped where it is missing). Reads sources only: not run again under asan.
+add_test(NAME format_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
+set_tests_properties(format_check PROPERTIES SKIP_RETURN_CODE 77 LABELS "no_asan")
+
 # The installed package and add_subdirectory() both work for an outside project.
 add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer

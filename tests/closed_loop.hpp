@@ -8,7 +8,8 @@ namespace bioquad::test {
 /// The control rate a pair is tested at: [P]'s literal rate laws need the paper preset's 10 kHz
 /// (paper-notes C11); every other pair flies at a firmware rate, 1 kHz.
 inline double test_rate_hz(ControllerKind kind) {
-  const bool literal = kind.attitude == AttitudeLaw::euler_angle_loop && kind.rate != RateLaw::bio_sliding_mode_firmware;
+  const bool literal =
+      kind.attitude == AttitudeLaw::euler_angle_loop && kind.rate != RateLaw::bio_sliding_mode_firmware;
   return literal ? 10000.0 : 1000.0;
 }
 
@@ -24,9 +25,9 @@ template <typename Scalar> struct ClosedLoopResult {
 
 /// Runs `duration_s` of closed loop. `dv_W(t)` gives the disturbance force.
 template <typename Scalar, typename Disturbance>
-ClosedLoopResult<Scalar> run_closed_loop(ControllerKind kind, const Preset<Scalar>& preset, const Reference<Scalar>& ref,
-                                         PlantState<Scalar> x, Scalar duration_s, Scalar rate_hz,
-                                         Scalar t_transient_s, Disturbance dv_W, int substeps = 2) {
+ClosedLoopResult<Scalar> run_closed_loop(ControllerKind kind, const Preset<Scalar>& preset,
+                                         const Reference<Scalar>& ref, PlantState<Scalar> x, Scalar duration_s,
+                                         Scalar rate_hz, Scalar t_transient_s, Disturbance dv_W, int substeps = 2) {
   Controller<Scalar> ctl(kind, preset.controller);
   const RotorAllocation<Scalar> plant_mixer = RotorAllocation<Scalar>::make(preset.vehicle);
   const Scalar h = Scalar(1) / rate_hz;

@@ -38,8 +38,8 @@ TYPED_TEST(AeroTest, OffByDefaultEqualsStillAirBitForBit) {
   x.euler = Vec3<S>(S(0.2), S(-0.3), S(1.0));
   x.w_B = Vec3<S>(S(0.5), S(0.1), S(-0.2));
   const PlantInput<S> u = this->hover();
-  const auto a = bioquad::derivative_in_air(this->vehicle, this->allocation, AeroParams<S>{}, x, u,
-                                            Vec3<S>(S(10), S(5), S(-2)));
+  const auto a =
+      bioquad::derivative_in_air(this->vehicle, this->allocation, AeroParams<S>{}, x, u, Vec3<S>(S(10), S(5), S(-2)));
   const auto b = bioquad::derivative(this->vehicle, this->allocation, x, u);
   EXPECT_TRUE((a.pack().array() == b.pack().array()).all());
 }
@@ -59,17 +59,21 @@ TYPED_TEST(AeroTest, HandComputedRotorAndBodyDrag) {
   const Mat3<S> I = Mat3<S>::Identity();
   const S hover_thrust = v.mass_kg * v.gravity_mps2;
   // GIVEN level hover thrust, v_air = (2, 0, 1), k_d = 0.1, k_z = 0.02 THEN F = -(0.2, 0, 0.02).
-  const Vec3<S> f = bioquad::aero_force_W(AeroParams<S>{S(0.1), S(0.02), S(0)}, v, I, hover_thrust, Vec3<S>(S(2), S(0), S(1)));
+  const Vec3<S> f =
+      bioquad::aero_force_W(AeroParams<S>{S(0.1), S(0.02), S(0)}, v, I, hover_thrust, Vec3<S>(S(2), S(0), S(1)));
   EXPECT_NEAR(f.x(), S(-0.2), this->tol());
   EXPECT_NEAR(f.y(), S(0), this->tol());
   EXPECT_NEAR(f.z(), S(-0.02), this->tol());
   // twice the thrust, twice the rotor drag
-  const Vec3<S> f2 = bioquad::aero_force_W(AeroParams<S>{S(0.1), S(0), S(0)}, v, I, S(2) * hover_thrust, Vec3<S>(S(2), S(0), S(0)));
+  const Vec3<S> f2 =
+      bioquad::aero_force_W(AeroParams<S>{S(0.1), S(0), S(0)}, v, I, S(2) * hover_thrust, Vec3<S>(S(2), S(0), S(0)));
   EXPECT_NEAR(f2.x(), S(-0.4), this->tol());
   // no thrust (or a negative one): no rotor drag
-  EXPECT_EQ(bioquad::aero_force_W(AeroParams<S>{S(0.1), S(0), S(0)}, v, I, S(-1), Vec3<S>(S(2), S(0), S(0))).norm(), S(0));
+  EXPECT_EQ(bioquad::aero_force_W(AeroParams<S>{S(0.1), S(0), S(0)}, v, I, S(-1), Vec3<S>(S(2), S(0), S(0))).norm(),
+            S(0));
   // body drag c = 0.01 kg/m, v_air = (3, 4, 0): F = -0.01 * 5 * (3, 4, 0)
-  const Vec3<S> fb = bioquad::aero_force_W(AeroParams<S>{S(0), S(0), S(0.01)}, v, I, hover_thrust, Vec3<S>(S(3), S(4), S(0)));
+  const Vec3<S> fb =
+      bioquad::aero_force_W(AeroParams<S>{S(0), S(0), S(0.01)}, v, I, hover_thrust, Vec3<S>(S(3), S(4), S(0)));
   EXPECT_NEAR(fb.x(), S(-0.15), this->tol());
   EXPECT_NEAR(fb.y(), S(-0.2), this->tol());
   // and the derivative sees F / m on top of hover

@@ -39,8 +39,9 @@ TYPED_TEST(BioIntegralTest, ObserverStepMatchesTheClosedFormOfTheUndecayedShunti
             StepResult::ok);
   PositionState<S> bb_state;
   PositionOutput<S> bb_out;
-  ASSERT_EQ(position_step(PositionLaw::bio_backstepping, bb, model, bb_state, ref, Vec3<S>(Vec3<S>::Zero()), v0, h, bb_out),
-            StepResult::ok);
+  ASSERT_EQ(
+      position_step(PositionLaw::bio_backstepping, bb, model, bb_state, ref, Vec3<S>(Vec3<S>::Zero()), v0, h, bb_out),
+      StepResult::ok);
   EXPECT_EQ(out.a_c_W, bb_out.a_c_W);
   EXPECT_EQ(out.v_c_W, bb_out.v_c_W);
   EXPECT_EQ(obs.d_hat_W, Vec3<S>::Zero());
@@ -61,8 +62,9 @@ TYPED_TEST(BioIntegralTest, ObserverStepMatchesTheClosedFormOfTheUndecayedShunti
   EXPECT_LT((obs.e_observer_W - e).norm(), exact_tol);
   // v_hat is corrected by h 2 w_o e, and a_c is BB's minus d_hat
   EXPECT_LT((st.v_hat_W - (v0 + h * a_m + h * S(2) * w * e)).norm(), this->tol());
-  ASSERT_EQ(position_step(PositionLaw::bio_backstepping, bb, model, bb_state, ref, Vec3<S>(Vec3<S>::Zero()), v1, h, bb_out),
-            StepResult::ok);
+  ASSERT_EQ(
+      position_step(PositionLaw::bio_backstepping, bb, model, bb_state, ref, Vec3<S>(Vec3<S>::Zero()), v1, h, bb_out),
+      StepResult::ok);
   EXPECT_LT((out.a_c_W - (bb_out.a_c_W - obs.d_hat_W)).norm(), this->tol());
 }
 
@@ -85,8 +87,9 @@ TYPED_TEST(BioIntegralTest, KeepsTheBoundsOfEq12AndBoundsItsEstimateForWildInput
     }
     PositionOutput<S> out;
     BioIntegralOutput<S> obs;
-    ASSERT_EQ(bio_integral_position_step(bb, this->prm, model, st, ref, p, v, a, S(std::pow(10.0, logdt(rng))), out, obs),
-              StepResult::ok);
+    ASSERT_EQ(
+        bio_integral_position_step(bb, this->prm, model, st, ref, p, v, a, S(std::pow(10.0, logdt(rng))), out, obs),
+        StepResult::ok);
     for (int i = 0; i < 3; ++i) {
       // [P] Eq. (12), as BB
       ASSERT_LE(std::abs(out.v_c_W[i] - ref.v_W[i]), bb.k_P[i] * bb.position_filter.B[i] * (S(1) + S(1e-5)));
@@ -106,8 +109,9 @@ TYPED_TEST(BioIntegralTest, NoVelocityCommandJumpAtTheStartOfThePapersHelix) {
   BioIntegralOutput<S> obs;
   const S h = S(1e-3);
   ASSERT_EQ(bio_integral_position_step(this->preset.controller.position, this->prm, this->preset.controller.model, st,
-                                       helix.sample(S(0)), Vec3<S>(S(0), S(0), S(-8)), Vec3<S>::Zero(),
-                                       Vec3<S>::Zero(), h, out, obs), StepResult::ok);
+                                       helix.sample(S(0)), Vec3<S>(S(0), S(0), S(-8)), Vec3<S>::Zero(), Vec3<S>::Zero(),
+                                       h, out, obs),
+            StepResult::ok);
   EXPECT_LE(out.v_c_W.norm(), helix.sample(S(0)).v_W.norm() + S(0.02));
 }
 
@@ -123,8 +127,9 @@ TYPED_TEST(BioIntegralTest, EstimateConvergesToAConstantDisturbanceWithoutError)
   BioIntegralOutput<S> obs;
   ReferenceSample<S> ref;
   for (int k = 0; k < 2000; ++k) {
-    ASSERT_EQ(bio_integral_position_step(bb, this->prm, this->preset.controller.model, st, ref, Vec3<S>::Zero(), v, a_m, h,
-                                         out, obs), StepResult::ok);
+    ASSERT_EQ(bio_integral_position_step(bb, this->prm, this->preset.controller.model, st, ref, Vec3<S>::Zero(), v, a_m,
+                                         h, out, obs),
+              StepResult::ok);
     v += h * (a_m + d);
   }
   // THEN after 2 s (60 time constants of the double pole at -30 rad/s) d_hat = d: no leak (A_d = 0)

@@ -18,8 +18,12 @@ template <typename Scalar> class CascadeTest : public ::testing::Test {};
 using Scalars = bioquad::test::Scalars;
 TYPED_TEST_SUITE(CascadeTest, Scalars);
 
-template <typename S> bool same_bits(const Vec4<S>& a, const Vec4<S>& b) { return std::memcmp(a.data(), b.data(), sizeof(S) * 4) == 0; }
-template <typename S> bool same_bits(const Vec3<S>& a, const Vec3<S>& b) { return std::memcmp(a.data(), b.data(), sizeof(S) * 3) == 0; }
+template <typename S> bool same_bits(const Vec4<S>& a, const Vec4<S>& b) {
+  return std::memcmp(a.data(), b.data(), sizeof(S) * 4) == 0;
+}
+template <typename S> bool same_bits(const Vec3<S>& a, const Vec3<S>& b) {
+  return std::memcmp(a.data(), b.data(), sizeof(S) * 3) == 0;
+}
 
 TYPED_TEST(CascadeTest, OneRateForEveryLoopIsBitForBitTheSingleRateCascadeOfPsPairs) {
   using S = TypeParam;
@@ -30,7 +34,8 @@ TYPED_TEST(CascadeTest, OneRateForEveryLoopIsBitForBitTheSingleRateCascadeOfPsPa
   const Helix<S> helix;
   const S h = S(1) / preset.control_rate_hz;
   for (const auto& named : controller_kinds) {
-    if (named.kind.attitude != AttitudeLaw::euler_angle_loop || named.kind.position == PositionLaw::bio_backstepping_integral)
+    if (named.kind.attitude != AttitudeLaw::euler_angle_loop ||
+        named.kind.position == PositionLaw::bio_backstepping_integral)
       continue;
     Controller<S> ctl(named.kind, preset.controller);  // LoopDivisors {1, 1}
     PositionState<S> ps;
@@ -43,7 +48,8 @@ TYPED_TEST(CascadeTest, OneRateForEveryLoopIsBitForBitTheSingleRateCascadeOfPsPa
       ASSERT_EQ(ctl.update(ref, x, h), StepResult::ok) << named.name;
       PositionOutput<S> po;
       ASSERT_EQ(position_step(named.kind.position, preset.controller.position, preset.controller.model, ps, ref, x.p_W,
-                              x.v_W, h, po), StepResult::ok);
+                              x.v_W, h, po),
+                StepResult::ok);
       const Vec3<S> w_c = angle_step(preset.controller.angle, as, po.target.euler_c, x.euler, h);
       RateOutput<S> ro;
       ASSERT_EQ(rate_step(named.kind.rate, preset.controller.rate, preset.controller.model, rs, w_c, x.w_B, h, ro),
@@ -74,7 +80,8 @@ template <typename S, PositionLaw P, RateLaw R> void expect_pair_controller_matc
     const ReferenceSample<S> ref = helix.sample(S(k) * h);
     ASSERT_EQ(fixed.update(ref, x, h), StepResult::ok) << name;
     ASSERT_EQ(any.update(ref, x, h), StepResult::ok) << name;
-    ASSERT_TRUE(same_bits(fixed.output().mixer.rotor_speed_radps, any.output().mixer.rotor_speed_radps)) << name << " " << k;
+    ASSERT_TRUE(same_bits(fixed.output().mixer.rotor_speed_radps, any.output().mixer.rotor_speed_radps))
+        << name << " " << k;
     ASSERT_TRUE(same_bits(fixed.output().rate.tau_B, any.output().rate.tau_B)) << name << " " << k;
     ASSERT_TRUE(same_bits(fixed.output().position.v_c_W, any.output().position.v_c_W)) << name << " " << k;
     PlantInput<S> u;
@@ -149,7 +156,9 @@ template <typename S> struct WrittenOutCascade {
 };
 
 template <typename S> bool same_output_bits(const CascadeOutput<S>& a, const CascadeOutput<S>& b) {
-  const auto same = [](const auto& u, const auto& v) { return std::memcmp(u.data(), v.data(), sizeof(S) * u.size()) == 0; };
+  const auto same = [](const auto& u, const auto& v) {
+    return std::memcmp(u.data(), v.data(), sizeof(S) * u.size()) == 0;
+  };
   const auto same_s = [](S u, S v) { return std::memcmp(&u, &v, sizeof(S)) == 0; };
   const PositionOutput<S>& p = a.position;
   const PositionOutput<S>& q = b.position;
@@ -159,9 +168,9 @@ template <typename S> bool same_output_bits(const CascadeOutput<S>& a, const Cas
          same(p.E_P, q.E_P) && same(p.E_V, q.E_V) && same(p.target.euler_c, q.target.euler_c) &&
          same_s(p.target.thrust_N, q.target.thrust_N) && p.target.tilt_limited == q.target.tilt_limited &&
          same(a.attitude_c_R, b.attitude_c_R) && same(a.thrust_vector_W, b.thrust_vector_W) &&
-         same(a.d_hat_W, b.d_hat_W) && same(a.w_c_B, b.w_c_B) && same(r.w_c_B, t.w_c_B) &&
-         same(r.e_Omega, t.e_Omega) && same(r.S, t.S) && same(r.u_q, t.u_q) && same(r.reaching_term, t.reaching_term) &&
-         same(r.E_S, t.E_S) && same(r.tau_B, t.tau_B) && same_s(a.command.thrust_N, b.command.thrust_N) &&
+         same(a.d_hat_W, b.d_hat_W) && same(a.w_c_B, b.w_c_B) && same(r.w_c_B, t.w_c_B) && same(r.e_Omega, t.e_Omega) &&
+         same(r.S, t.S) && same(r.u_q, t.u_q) && same(r.reaching_term, t.reaching_term) && same(r.E_S, t.E_S) &&
+         same(r.tau_B, t.tau_B) && same_s(a.command.thrust_N, b.command.thrust_N) &&
          same(a.command.tau_B, b.command.tau_B) && same(a.mixer.rotor_speed_radps, b.mixer.rotor_speed_radps) &&
          same_s(a.mixer.achieved.thrust_N, b.mixer.achieved.thrust_N) &&
          same(a.mixer.achieved.tau_B, b.mixer.achieved.tau_B) && a.mixer.saturation.yaw == b.mixer.saturation.yaw &&
@@ -171,7 +180,9 @@ template <typename S> bool same_output_bits(const CascadeOutput<S>& a, const Cas
 }
 
 template <typename State, typename S> bool same_state_bits(const State& a, const WrittenOutCascade<S>& b) {
-  const auto same = [](const auto& u, const auto& v) { return std::memcmp(u.data(), v.data(), sizeof(S) * u.size()) == 0; };
+  const auto same = [](const auto& u, const auto& v) {
+    return std::memcmp(u.data(), v.data(), sizeof(S) * u.size()) == 0;
+  };
   return same(a.outer.position_filter.E, b.ps.position_filter.E) &&
          same(a.outer.velocity_filter.E, b.ps.velocity_filter.E) &&
          same(a.attitude.angle.euler_c_prev, b.as.euler_c_prev) && a.attitude.angle.primed == b.as.primed &&
@@ -200,17 +211,44 @@ template <typename S, PositionLaw P, RateLaw R> void expect_rejections_of_the_wr
     ReferenceSample<S> ref = helix.sample(S(k) * h);
     PlantState<S> m = x;
     switch (k % 15) {
-      case 3: ref.p_W.x() = top; m.p_W.x() = -top; break;  // e_P
-      case 4: m.v_W.y() = top; ref.v_W.y() = -top; break;  // e_V
-      case 5: ref.a_W.z() = big; break;                    // a_c, thrust
-      case 6: m.euler.x() = big; break;                    // the angle loop's rate command w_c
-      case 7: m.euler.y() = -big; break;
-      case 8: m.euler.z() = big; ref.psi = -big; break;    // yaw errors (wrapped: accepted)
-      case 9: m.w_B.z() = big; break;                      // the rate law's gyroscopic term
-      case 10: m.w_B.x() = -big; m.w_B.y() = big; break;
-      case 11: ref.psi = S(1e4); m.euler = {S(1), S(-1.2), S(3e3)}; m.w_B = {S(50), S(-40), S(30)}; break;  // accepted
-      case 12: ref.p_W = {S(1e3), S(-1e3), S(1e3)}; break;
-      default: break;
+      case 3:
+        ref.p_W.x() = top;
+        m.p_W.x() = -top;
+        break;  // e_P
+      case 4:
+        m.v_W.y() = top;
+        ref.v_W.y() = -top;
+        break;  // e_V
+      case 5:
+        ref.a_W.z() = big;
+        break;  // a_c, thrust
+      case 6:
+        m.euler.x() = big;
+        break;  // the angle loop's rate command w_c
+      case 7:
+        m.euler.y() = -big;
+        break;
+      case 8:
+        m.euler.z() = big;
+        ref.psi = -big;
+        break;  // yaw errors (wrapped: accepted)
+      case 9:
+        m.w_B.z() = big;
+        break;  // the rate law's gyroscopic term
+      case 10:
+        m.w_B.x() = -big;
+        m.w_B.y() = big;
+        break;
+      case 11:
+        ref.psi = S(1e4);
+        m.euler = {S(1), S(-1.2), S(3e3)};
+        m.w_B = {S(50), S(-40), S(30)};
+        break;  // accepted
+      case 12:
+        ref.p_W = {S(1e3), S(-1e3), S(1e3)};
+        break;
+      default:
+        break;
     }
     const CascadeOutput<S> fixed_before = fixed.output();
     const typename FixedPair<S, P, R>::State state_before = fixed.state();
@@ -247,7 +285,8 @@ TYPED_TEST(CascadeTest, PsPairsRejectExactlyTheStepsTheirLawsRejectAndTouchNothi
   expect_rejections_of_the_written_out_cascade<S, PL::bio_backstepping, RL::sliding_mode_sign>("bb-smc");
   expect_rejections_of_the_written_out_cascade<S, PL::bio_backstepping, RL::sliding_mode_saturation>("bb-sat");
   expect_rejections_of_the_written_out_cascade<S, PL::bio_backstepping, RL::bio_sliding_mode>("bb-bsmc");
-  expect_rejections_of_the_written_out_cascade<S, PL::conventional_backstepping, RL::bio_sliding_mode_firmware>("cb-fbsmc");
+  expect_rejections_of_the_written_out_cascade<S, PL::conventional_backstepping, RL::bio_sliding_mode_firmware>(
+      "cb-fbsmc");
   expect_rejections_of_the_written_out_cascade<S, PL::bio_backstepping, RL::bio_sliding_mode_firmware>("bb-fbsmc");
 }
 
@@ -275,7 +314,8 @@ TYPED_TEST(CascadeTest, PositionAndAttitudeLoopsRunEveryNthStepWithTheirOwnPerio
     if (k % 4 == 0) {
       PositionOutput<S> po;
       ASSERT_EQ(position_step(kind.position, preset.controller.position, preset.controller.model, ps, ref, x.p_W, x.v_W,
-                              S(4) * h, po), StepResult::ok);
+                              S(4) * h, po),
+                StepResult::ok);
       EXPECT_TRUE(same_bits(o.position.v_c_W, po.v_c_W)) << k;  // stepped with its own period 4 h
     } else {
       EXPECT_TRUE(same_bits(o.position.v_c_W, v_c_prev)) << k;  // held in between

@@ -29,14 +29,19 @@ TYPED_TEST(ControllerTest, AllZeroCaseHoversEveryPair) {
   const S hover = this->preset.vehicle.hover_rotor_speed();
   for (const auto& named : controller_kinds) {
     Controller<S> ctl(named.kind, this->preset.controller);
-    for (int k = 0; k < 10; ++k) ASSERT_EQ(ctl.update(reference_at_origin<S>(), PlantState<S>{}, this->dt()), StepResult::ok);
+    for (int k = 0; k < 10; ++k)
+      ASSERT_EQ(ctl.update(reference_at_origin<S>(), PlantState<S>{}, this->dt()), StepResult::ok);
     const auto& o = ctl.output();
-    EXPECT_NEAR(o.command.thrust_N, this->preset.vehicle.mass_kg * this->preset.vehicle.gravity_mps2, this->tol()) << named.name;
+    EXPECT_NEAR(o.command.thrust_N, this->preset.vehicle.mass_kg * this->preset.vehicle.gravity_mps2, this->tol())
+        << named.name;
     EXPECT_LT(o.command.tau_B.cwiseAbs().maxCoeff(), this->tol()) << named.name;
     EXPECT_LT(o.position.v_c_W.cwiseAbs().maxCoeff(), this->tol()) << named.name;
-    EXPECT_LT(o.position.E_P.cwiseAbs().maxCoeff() + o.position.E_V.cwiseAbs().maxCoeff() + o.rate.E_S.cwiseAbs().maxCoeff(),
-              this->tol()) << named.name;
-    for (int i = 0; i < 4; ++i) EXPECT_NEAR(o.mixer.rotor_speed_radps[i], hover, hover * this->tol() * 10) << named.name;
+    EXPECT_LT(
+        o.position.E_P.cwiseAbs().maxCoeff() + o.position.E_V.cwiseAbs().maxCoeff() + o.rate.E_S.cwiseAbs().maxCoeff(),
+        this->tol())
+        << named.name;
+    for (int i = 0; i < 4; ++i)
+      EXPECT_NEAR(o.mixer.rotor_speed_radps[i], hover, hover * this->tol() * 10) << named.name;
     EXPECT_FALSE(o.mixer.saturation.any()) << named.name;
   }
 }
@@ -111,8 +116,9 @@ TYPED_TEST(ControllerTest, BioLawsStayInsideTheirBoundsForWildInputs) {
     }
     const S dt = S(std::pow(10.0, logdt(rng)));
     PositionOutput<S> po;
-    ASSERT_EQ(position_step(PositionLaw::bio_backstepping, pp, this->preset.controller.model, pst, ref, x.p_W, x.v_W, dt, po),
-              StepResult::ok);
+    ASSERT_EQ(
+        position_step(PositionLaw::bio_backstepping, pp, this->preset.controller.model, pst, ref, x.p_W, x.v_W, dt, po),
+        StepResult::ok);
     for (int i = 0; i < 3; ++i) {
       // |e_P| <= 866 m and |e_V| <= 200 m/s: B e / (A + |e|) < B is representable in float and double
       ASSERT_LT(std::abs(pp.k_P[i] * po.E_P[i]), pp.k_P[i] * pp.position_filter.B[i]) << "step " << k;
@@ -125,7 +131,8 @@ TYPED_TEST(ControllerTest, BioLawsStayInsideTheirBoundsForWildInputs) {
     ASSERT_LE(po.target.euler_c.template head<2>().cwiseAbs().maxCoeff(), pp.max_tilt_rad + S(1e-5));
     RateOutput<S> ro;
     const Vec3<S> w_c = Vec3<S>(S(100 * u(rng)), S(100 * u(rng)), S(100 * u(rng)));
-    ASSERT_EQ(rate_step(RateLaw::bio_sliding_mode, rp, this->preset.controller.model, rst, w_c, x.w_B, dt, ro), StepResult::ok);
+    ASSERT_EQ(rate_step(RateLaw::bio_sliding_mode, rp, this->preset.controller.model, rst, w_c, x.w_B, dt, ro),
+              StepResult::ok);
     for (int i = 0; i < 3; ++i) {
       const auto& f = rp.bsmc.filter;
       if (std::abs(ro.S[i]) / f.A[i] < representable) {
@@ -161,12 +168,15 @@ TYPED_TEST(ControllerTest, EquivalentControlSubtractsTheCorrectedMomentBound) {
     with.delta_lower = Vec3<S>::Constant(S(1));
     RateState<S> st_with, st_without;
     RateOutput<S> o_with, o_without;
-    ASSERT_EQ(rate_step(law, with, this->preset.controller.model, st_with, w_c, w_B, this->dt(), o_with), StepResult::ok);
+    ASSERT_EQ(rate_step(law, with, this->preset.controller.model, st_with, w_c, w_B, this->dt(), o_with),
+              StepResult::ok);
     ASSERT_EQ(rate_step(law, without, this->preset.controller.model, st_without, w_c, w_B, this->dt(), o_without),
               StepResult::ok);
     ASSERT_EQ(sgn(o_with.S), Vec3<S>(S(-1), S(1), S(-1))) << int(law);
-    const Vec3<S> shift = -this->preset.controller.model.inertia_kgm2.cwiseProduct(expected_D).cwiseQuotient(with.k_sigma);
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(o_with.u_q[i] - o_without.u_q[i], shift[i], S(1e-8)) << int(law) << " axis " << i;
+    const Vec3<S> shift =
+        -this->preset.controller.model.inertia_kgm2.cwiseProduct(expected_D).cwiseQuotient(with.k_sigma);
+    for (int i = 0; i < 3; ++i)
+      EXPECT_NEAR(o_with.u_q[i] - o_without.u_q[i], shift[i], S(1e-8)) << int(law) << " axis " << i;
   }
 }
 
@@ -212,8 +222,8 @@ TYPED_TEST(ControllerTest, ConventionalBacksteppingJumpsAndBioBacksteppingDoesNo
     if (law == PositionLaw::conventional_backstepping) {
       EXPECT_NEAR(largest_jump, S(1.48 * 8), S(1e-3));  // step 0: e_P = (0, 8, 0) m, helix start at (0, 8, -8)
     } else {
-      EXPECT_LT(largest_jump, S(3e-3));       // k_P (A B + 2 B |e|) h = 1.48 (0.32 + 12.8) 1e-4
-      EXPECT_GT(largest_offset, S(0.5));      // and it did move: E_P rose towards B e / (A + e) within the second
+      EXPECT_LT(largest_jump, S(3e-3));   // k_P (A B + 2 B |e|) h = 1.48 (0.32 + 12.8) 1e-4
+      EXPECT_GT(largest_offset, S(0.5));  // and it did move: E_P rose towards B e / (A + e) within the second
     }
   }
 }
@@ -228,7 +238,8 @@ std::string pair_test_name(const ::testing::TestParamInfo<std::size_t>& info) {
   for (char& c : name) c = c == '-' ? '_' : c;
   return name;
 }
-INSTANTIATE_TEST_SUITE_P(ClosedLoop, EveryPair, ::testing::Range<std::size_t>(0, std::size(controller_kinds)), pair_test_name);
+INSTANTIATE_TEST_SUITE_P(ClosedLoop, EveryPair, ::testing::Range<std::size_t>(0, std::size(controller_kinds)),
+                         pair_test_name);
 
 TEST_P(EveryPair, ConvergesToAHoverStep) {
   // GIVEN a 1 m step in each axis from rest WHEN the pair flies 20 s on the plant THEN it settles on it.
@@ -237,8 +248,9 @@ TEST_P(EveryPair, ConvergesToAHoverStep) {
     const auto preset = paper_preset<S>();
     Hover<S> target;
     target.p_W = {S(1), S(-1), S(1)};
-    const auto r = test::run_closed_loop<S>(named().kind, preset, target, PlantState<S>{}, S(20), S(test::test_rate_hz(named().kind)),
-                                            S(15), [](S) { return Vec3<S>::Zero(); });
+    const auto r =
+        test::run_closed_loop<S>(named().kind, preset, target, PlantState<S>{}, S(20),
+                                 S(test::test_rate_hz(named().kind)), S(15), [](S) { return Vec3<S>::Zero(); });
     ASSERT_TRUE(r.finite) << named().name;
     EXPECT_LT(r.final_error_m, S(0.05)) << named().name;
     EXPECT_LT(r.max_tilt_rad, S(0.6)) << named().name;
@@ -252,8 +264,8 @@ TEST_P(EveryPair, TracksThePaperHelix) {
   Helix<double> helix;
   PlantState<double> x0;
   x0.p_W = {0, 0, -8};
-  const auto r = test::run_closed_loop<double>(named().kind, preset, helix, x0, 60.0, test::test_rate_hz(named().kind), 30.0,
-                                               [](double) { return Vec3<double>::Zero(); });
+  const auto r = test::run_closed_loop<double>(named().kind, preset, helix, x0, 60.0, test::test_rate_hz(named().kind),
+                                               30.0, [](double) { return Vec3<double>::Zero(); });
   ASSERT_TRUE(r.finite) << named().name;
   EXPECT_LT(r.rms_error_after_m, 0.02) << named().name;
   EXPECT_LT(r.final_error_m, 0.01) << named().name;
@@ -267,8 +279,10 @@ TEST(ClosedLoop, SignSlidingModeChattersAndTheOthersDoNot) {
   PlantState<double> x0;
   x0.p_W = {0, 0, -8};
   auto tv = [&](RateLaw law) {
-    return test::run_closed_loop<double>({PositionLaw::bio_backstepping, law}, preset, helix, x0, 10.0, preset.control_rate_hz,
-                                         0.0, [](double) { return Vec3<double>::Zero(); }).torque_total_variation / 10.0;
+    return test::run_closed_loop<double>({PositionLaw::bio_backstepping, law}, preset, helix, x0, 10.0,
+                                         preset.control_rate_hz, 0.0, [](double) { return Vec3<double>::Zero(); })
+               .torque_total_variation /
+           10.0;
   };
   const double smc = tv(RateLaw::sliding_mode_sign), sat = tv(RateLaw::sliding_mode_saturation),
                bsmc = tv(RateLaw::bio_sliding_mode);
@@ -277,9 +291,9 @@ TEST(ClosedLoop, SignSlidingModeChattersAndTheOthersDoNot) {
 }
 
 TEST(ControllerNames, AreStableAndRoundTrip) {
-  const char* expected[] = {"cb-smc",  "cb-sat",  "cb-bsmc",  "bb-smc",    "bb-sat",  "bb-bsmc",
-                            "cb-fbsmc", "bb-fbsmc", "lee",     "px4",      "bbi-smc", "bbi-sat",
-                            "bbi-bsmc", "bbi-fbsmc", "bbi-lee", "cb-lee",  "bb-lee",   "lee-indi", "px4-indi"};
+  const char* expected[] = {"cb-smc",   "cb-sat", "cb-bsmc", "bb-smc",   "bb-sat",  "bb-bsmc",  "cb-fbsmc",
+                            "bb-fbsmc", "lee",    "px4",     "bbi-smc",  "bbi-sat", "bbi-bsmc", "bbi-fbsmc",
+                            "bbi-lee",  "cb-lee", "bb-lee",  "lee-indi", "px4-indi"};
   ASSERT_EQ(std::size(controller_kinds), std::size(expected));
   for (const char* name : expected) {
     ControllerKind k;
@@ -334,14 +348,16 @@ TEST(ClosedLoop, LiteralBioSlidingModeIsStableOnlyBelowTwoInertiaOverBs) {
   target.p_W = {1, -1, 1};
   auto fly = [&](double rate_hz) {
     return test::run_closed_loop<double>({PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode}, preset, target,
-                                         PlantState<double>{}, 10.0, rate_hz, 5.0, [](double) { return Vec3<double>::Zero(); });
+                                         PlantState<double>{}, 10.0, rate_hz, 5.0,
+                                         [](double) { return Vec3<double>::Zero(); });
   };
   const auto stable = fly(5000), unstable = fly(2000);
   ASSERT_TRUE(stable.finite);
   EXPECT_LT(stable.final_error_m, 0.2);
   EXPECT_LT(stable.torque_total_variation / 10.0, 1.0);
   EXPECT_TRUE(!unstable.finite || unstable.final_error_m > 1.0 || unstable.torque_total_variation / 10.0 > 100.0)
-      << "final error " << unstable.final_error_m << " m, torque TV " << unstable.torque_total_variation / 10.0 << " N m/s";
+      << "final error " << unstable.final_error_m << " m, torque TV " << unstable.torque_total_variation / 10.0
+      << " N m/s";
 }
 
 }  // namespace
@@ -358,12 +374,13 @@ TEST(ClosedLoop, FirmwareRateBioSlidingModeIsSmoothAt500HzAnd1kHz) {
   PlantState<double> x0;
   x0.p_W = {0, 0, -8};
   const auto none = [](double) { return Vec3<double>::Zero(); };
-  const double literal_tv = test::run_closed_loop<double>({PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode}, preset,
-                                                          helix, x0, 40.0, 10000.0, 20.0, none).torque_total_variation;
+  const double literal_tv = test::run_closed_loop<double>({PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode},
+                                                          preset, helix, x0, 40.0, 10000.0, 20.0, none)
+                                .torque_total_variation;
   for (double rate_hz : {500.0, 1000.0}) {
     for (PositionLaw pos : {PositionLaw::conventional_backstepping, PositionLaw::bio_backstepping}) {
-      const auto r = test::run_closed_loop<double>({pos, RateLaw::bio_sliding_mode_firmware}, preset, helix, x0, 40.0, rate_hz,
-                                                   20.0, none);
+      const auto r = test::run_closed_loop<double>({pos, RateLaw::bio_sliding_mode_firmware}, preset, helix, x0, 40.0,
+                                                   rate_hz, 20.0, none);
       ASSERT_TRUE(r.finite) << rate_hz;
       EXPECT_LT(r.rms_error_after_m, 0.05) << rate_hz;
       if (pos == PositionLaw::bio_backstepping) {

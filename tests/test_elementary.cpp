@@ -80,9 +80,8 @@ TYPED_TEST(ElementaryTest, SinCosWithinUlpBoundOverTheLibrarysRange) {
   // GIVEN seeded uniform samples on the kernel's interval (no reduction), on the angles a controller and
   // the plant see (|x| <= 4, Euler angles and yaw), on the helix phase w t of a long flight (|x| <= 100)
   // THEN sin and cos are within the documented ulp bound of the exact value.
-  for (const auto& [lo, hi, seed] : {std::tuple<S, S, unsigned>{S(-0.785), S(0.785), 1u},
-                                     {S(-4), S(4), 2u},
-                                     {S(-100), S(100), 3u}}) {
+  for (const auto& [lo, hi, seed] :
+       {std::tuple<S, S, unsigned>{S(-0.785), S(0.785), 1u}, {S(-4), S(4), 2u}, {S(-100), S(100), 3u}}) {
     const auto [es, ec] = sincos_error<S>(lo, hi, 100000, seed);
     report<S>(hi < S(1) ? "sin ulps |x| <= pi/4" : hi < S(10) ? "sin ulps |x| <= 4" : "sin ulps |x| <= 100", es);
     report<S>(hi < S(1) ? "cos ulps |x| <= pi/4" : hi < S(10) ? "cos ulps |x| <= 4" : "cos ulps |x| <= 100", ec);

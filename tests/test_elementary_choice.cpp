@@ -51,16 +51,21 @@ void check(const std::vector<S>& xs, bool own, Chosen chosen, Own mine, Libm lib
 
 template <typename S> void check_all(bool own) {
   const auto angles = samples<S>(S(-4), S(4), 1), small = samples<S>(S(0), S(0.25), 2);
-  check(angles, own, [](S x) { return el::chosen::sincos(x).sin; }, [](S x) { return el::sincos(x).sin; },
-        [](S x) { return S(std::sin(x)); }, "sin");
-  check(angles, own, [](S x) { return el::chosen::sincos(x).cos; }, [](S x) { return el::sincos(x).cos; },
-        [](S x) { return S(std::cos(x)); }, "cos");
-  check(angles, own, [](S x) { return el::chosen::atan2(x, S(0.7)); }, [](S x) { return el::atan2(x, S(0.7)); },
-        [](S x) { return S(std::atan2(x, S(0.7))); }, "atan2");
-  check(small, own, [](S x) { return el::chosen::one_minus_exp_neg(x); }, [](S x) { return el::one_minus_exp_neg(x); },
-        [](S x) { return S(-std::expm1(-x)); }, "one_minus_exp_neg");
-  check(small, own, [](S x) { return el::chosen::exp_neg(x); }, [](S x) { return el::exp_neg(x); },
-        [](S x) { return S(std::exp(-x)); }, "exp_neg");
+  check(
+      angles, own, [](S x) { return el::chosen::sincos(x).sin; }, [](S x) { return el::sincos(x).sin; },
+      [](S x) { return S(std::sin(x)); }, "sin");
+  check(
+      angles, own, [](S x) { return el::chosen::sincos(x).cos; }, [](S x) { return el::sincos(x).cos; },
+      [](S x) { return S(std::cos(x)); }, "cos");
+  check(
+      angles, own, [](S x) { return el::chosen::atan2(x, S(0.7)); }, [](S x) { return el::atan2(x, S(0.7)); },
+      [](S x) { return S(std::atan2(x, S(0.7))); }, "atan2");
+  check(
+      small, own, [](S x) { return el::chosen::one_minus_exp_neg(x); }, [](S x) { return el::one_minus_exp_neg(x); },
+      [](S x) { return S(-std::expm1(-x)); }, "one_minus_exp_neg");
+  check(
+      small, own, [](S x) { return el::chosen::exp_neg(x); }, [](S x) { return el::exp_neg(x); },
+      [](S x) { return S(std::exp(-x)); }, "exp_neg");
 }
 
 TEST(ElementaryChoice, FloatCallSitesUseBioquadsOwn) { check_all<float>(true); }

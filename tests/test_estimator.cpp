@@ -165,9 +165,9 @@ TYPED_TEST(EstimatorTest, HandComputedKalmanStep) {
   EXPECT_NEAR(st.P(0, 0), S(1.01 * 0.01 / 1.02), this->tol());
   // the accelerometer is the input: 1 m/s^2 along x_W for 0.1 s adds 0.005 m and 0.1 m/s
   const Vec3<S> p = st.p_W, v = st.v_W;
-  ASSERT_EQ(bioquad::translation_filter_predict(prm, st, Mat3<S>::Identity(), Vec3<S>(S(1), S(0), prm.gravity_mps2),
-                                                S(0.1)),
-            StepResult::ok);
+  ASSERT_EQ(
+      bioquad::translation_filter_predict(prm, st, Mat3<S>::Identity(), Vec3<S>(S(1), S(0), prm.gravity_mps2), S(0.1)),
+      StepResult::ok);
   EXPECT_NEAR(st.p_W.x(), p.x() + v.x() * S(0.1) + S(0.005), this->tol());
   EXPECT_NEAR(st.v_W.x(), v.x() + S(0.1), this->tol());
 }

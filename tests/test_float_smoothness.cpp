@@ -115,14 +115,16 @@ TEST(FloatSmoothness, FloatIsRefusedAtTenKilohertzBecauseTheBioPairsChatter) {
   // THEN float's torque varies more than 10 times as much: float_torque_smooth() refuses this rate.
   const auto preset = paper_preset<double>();
   EXPECT_FALSE(float_torque_smooth(ControllerKind{}, preset.control_rate_hz));
-  for (RateLaw law : {RateLaw::sliding_mode_saturation, RateLaw::bio_sliding_mode, RateLaw::bio_sliding_mode_firmware}) {
+  for (RateLaw law :
+       {RateLaw::sliding_mode_saturation, RateLaw::bio_sliding_mode, RateLaw::bio_sliding_mode_firmware}) {
     const ControllerKind kind{PositionLaw::bio_backstepping, law};
     const double f = torque_variation<float>(kind, preset, preset.control_rate_hz);
     const double d = torque_variation<double>(kind, preset, preset.control_rate_hz);
     std::printf("%-9s %6.0f Hz: torque variation float %9.4f N m/s, double %9.4f N m/s, ratio %.3f\n",
                 controller_name(kind), double(preset.control_rate_hz), f, d, f / d);
     ASSERT_GT(d, 0);
-    EXPECT_GT(f / d, 10.0) << controller_name(kind) << ": float became smooth at 10 kHz; admit it in float_torque_smooth()";
+    EXPECT_GT(f / d, 10.0) << controller_name(kind)
+                           << ": float became smooth at 10 kHz; admit it in float_torque_smooth()";
   }
 }
 

@@ -28,8 +28,8 @@ TYPED_TEST(GeometricTest, ThrustMatchesLeesZDownEquationAtANonTrivialState) {
   // GIVEN a state off the reference in every axis, and a tilted body
   GeometricPositionParams<S> prm;
   prm.limits.max_tilt_rad = S(1.5);  // not active here
-  const Vec3<S> p(S(1), S(-2), S(0.5)), p_d(S(0.5), S(-1.5), S(1)), v(S(0.2), S(0.1), S(-0.3)), v_d(S(0), S(0.4), S(0.1)),
-      a_d(S(0.1), S(-0.2), S(0.3));
+  const Vec3<S> p(S(1), S(-2), S(0.5)), p_d(S(0.5), S(-1.5), S(1)), v(S(0.2), S(0.1), S(-0.3)),
+      v_d(S(0), S(0.4), S(0.1)), a_d(S(0.1), S(-0.2), S(0.3));
   GeometricPositionOutput<S> out;
   ASSERT_EQ(geometric_position_step(prm, this->model, p_d, v_d, a_d, p, v, out), StepResult::ok);
   const Mat3<S> R = rot(S(0.3), Vec3<S>(S(1), S(-2), S(0.5)));
@@ -85,7 +85,8 @@ TYPED_TEST(GeometricTest, AttitudeErrorAndMomentMatchAnAxisAngleFormula) {
   EXPECT_LT((o.tau_B - M).norm(), this->tol() * S(0.01));
   // the restoring moment opposes the error: e_R . M < 0 with the rate term removed
   GeometricAttitudeState<S> st2;
-  ASSERT_EQ(geometric_attitude_step(prm, this->model, st2, R_c, f_W, R, Vec3<S>::Zero(), true, S(1e-3), o), StepResult::ok);
+  ASSERT_EQ(geometric_attitude_step(prm, this->model, st2, R_c, f_W, R, Vec3<S>::Zero(), true, S(1e-3), o),
+            StepResult::ok);
   EXPECT_LT(o.e_R.dot(o.tau_B), S(0));
 }
 
@@ -103,7 +104,8 @@ TYPED_TEST(GeometricTest, CommandRateAndAccelerationFeedForwardFollowARotatingCo
     const S a = rate * h * S(k);
     const Vec3<S> f(std::sin(tilt) * std::cos(a), std::sin(tilt) * std::sin(a), std::cos(tilt));
     R_c = attitude_from_thrust_vector(f, a);
-    ASSERT_EQ(geometric_attitude_step(prm, this->model, st, R_c, f, Mat3<S>::Identity(), w, true, h, o), StepResult::ok);
+    ASSERT_EQ(geometric_attitude_step(prm, this->model, st, R_c, f, Mat3<S>::Identity(), w, true, h, o),
+              StepResult::ok);
     if (k == 0) {
       EXPECT_EQ(o.w_c_B.norm(), S(0));  // primed: no spike at start
     }
@@ -139,7 +141,8 @@ TYPED_TEST(GeometricTest, RateErrorIsTheRateOfTheAttitudeErrorWhenCommandAndBody
   const double h = 1e-3, rate = 0.5, tilt = 0.3;
   const auto R_c_at = [&](double t) -> Mat3<double> {
     return (Eigen::AngleAxis<double>(rate * t, Vec3<double>::UnitZ()) *
-            Eigen::AngleAxis<double>(tilt, Vec3<double>::UnitY())).toRotationMatrix();
+            Eigen::AngleAxis<double>(tilt, Vec3<double>::UnitY()))
+        .toRotationMatrix();
   };
   const Mat3<double> R0 = rot(0.6, Vec3<double>(1, 2, -1));
   const Vec3<double> w(0.4, -0.3, 0.2);
@@ -148,8 +151,9 @@ TYPED_TEST(GeometricTest, RateErrorIsTheRateOfTheAttitudeErrorWhenCommandAndBody
     return R0 * Eigen::AngleAxis<double>(w.norm() * (t - t3), w.normalized()).toRotationMatrix();
   };
   for (int k = 0; k < 4; ++k) {
-    ASSERT_EQ(geometric_attitude_step(prm, this->model, st, Mat3<S>(R_c_at(h * k).template cast<S>()), Vec3<S>(S(0), S(0), S(9.81)),
-                                      Mat3<S>(R0.template cast<S>()), Vec3<S>(w.template cast<S>()), true, S(h), o),
+    ASSERT_EQ(geometric_attitude_step(prm, this->model, st, Mat3<S>(R_c_at(h * k).template cast<S>()),
+                                      Vec3<S>(S(0), S(0), S(9.81)), Mat3<S>(R0.template cast<S>()),
+                                      Vec3<S>(w.template cast<S>()), true, S(h), o),
               StepResult::ok);
   }
   // THEN e_Omega is the body-frame rate of the attitude error E = R_c^T R, dE/dt = E hat(e_Omega) ([L] Eq. (11)
@@ -165,10 +169,12 @@ TYPED_TEST(GeometricTest, RateErrorIsTheRateOfTheAttitudeErrorWhenCommandAndBody
   // and the moment is [L] Eq. (16) with that rate error, R^T R_c Omega_c = w - e_Omega:
   // M = -k_R e_R - k_Omega e_Omega + w x J w - J (w x (w - e_Omega) - R^T R_c dOmega_c)
   const Vec3<double> J = this->model.inertia_kgm2.template cast<double>();
-  const Vec3<double> M = -prm.k_R.template cast<double>().cwiseProduct(o.e_R.template cast<double>()) -
-                         prm.k_Omega.template cast<double>().cwiseProduct(e_w) + w.cross(J.cwiseProduct(w)) -
-                         J.cwiseProduct(w.cross(w - e_w) - R0.transpose() * R_c_at(t3) * o.dw_c_B.template cast<double>());
-  EXPECT_LT((o.tau_B.template cast<double>() - M).norm(), double(rate_tol) * prm.k_Omega.template cast<double>().norm());
+  const Vec3<double> M =
+      -prm.k_R.template cast<double>().cwiseProduct(o.e_R.template cast<double>()) -
+      prm.k_Omega.template cast<double>().cwiseProduct(e_w) + w.cross(J.cwiseProduct(w)) -
+      J.cwiseProduct(w.cross(w - e_w) - R0.transpose() * R_c_at(t3) * o.dw_c_B.template cast<double>());
+  EXPECT_LT((o.tau_B.template cast<double>() - M).norm(),
+            double(rate_tol) * prm.k_Omega.template cast<double>().norm());
 }
 
 TYPED_TEST(GeometricTest, HatIsTheCrossProductAndVeeItsInverse) {
@@ -251,7 +257,10 @@ TYPED_TEST(GeometricTest, CommandFilterStepIsTheExactSolutionForAHeldInput) {
   // held over T and u_3 again, where u = vee(R_prev^T R_c) / T = sin(rate T) / T; Omega_c = x + 2 dOmega_c / w_f
   double y0 = std::sin(0.5 * double(T)) / double(T), y1 = 0.0, u = 0.0;
   const double w = double(wf), dt = double(T) / 1000;
-  auto f = [&](double a, double b, double& da, double& db) { da = b; db = w * w * (u - a) - 2 * w * b; };
+  auto f = [&](double a, double b, double& da, double& db) {
+    da = b;
+    db = w * w * (u - a) - 2 * w * b;
+  };
   for (int i = 0; i < 3000; ++i) {
     u = std::sin((i < 1000 ? 0.5 : 2.0) * double(T)) / double(T);
     double k1a, k1b, k2a, k2b, k3a, k3b, k4a, k4b;
@@ -306,13 +315,15 @@ TYPED_TEST(GeometricTest, RejectsNonFiniteInputAndBadDtLeavingStateUnchanged) {
             StepResult::invalid_input);
   Mat3<S> R_bad = I;
   R_bad(1, 2) = nan;
-  EXPECT_EQ(geometric_attitude_step(prm, this->model, st, R_bad, f, I, zero, true, S(1e-3), o), StepResult::invalid_input);
+  EXPECT_EQ(geometric_attitude_step(prm, this->model, st, R_bad, f, I, zero, true, S(1e-3), o),
+            StepResult::invalid_input);
   EXPECT_EQ(geometric_attitude_step(prm, this->model, st, R_c, f, I, zero, true, S(0), o), StepResult::invalid_dt);
   EXPECT_EQ(st.primed, before.primed);
   EXPECT_EQ(st.R_c_prev, before.R_c_prev);
   GeometricPositionOutput<S> po;
-  EXPECT_EQ(geometric_position_step(GeometricPositionParams<S>{}, this->model, Vec3<S>(nan, S(0), S(0)), Vec3<S>::Zero(),
-                                    Vec3<S>::Zero(), Vec3<S>::Zero(), Vec3<S>::Zero(), po), StepResult::invalid_input);
+  EXPECT_EQ(geometric_position_step(GeometricPositionParams<S>{}, this->model, Vec3<S>(nan, S(0), S(0)),
+                                    Vec3<S>::Zero(), Vec3<S>::Zero(), Vec3<S>::Zero(), Vec3<S>::Zero(), po),
+            StepResult::invalid_input);
 }
 
 }  // namespace

@@ -31,8 +31,9 @@ TYPED_TEST(HandComputed, ConventionalBacksteppingEq10) {
   const Vec3<S> p(S(0.8), S(-1.7), S(2.9)), v(S(0.1), S(0.4), S(0.3));
   PositionState<S> st;
   PositionOutput<S> o;
-  ASSERT_EQ(position_step(PositionLaw::conventional_backstepping, pp, preset.controller.model, st, ref, p, v, S(1e-3), o),
-            StepResult::ok);
+  ASSERT_EQ(
+      position_step(PositionLaw::conventional_backstepping, pp, preset.controller.model, st, ref, p, v, S(1e-3), o),
+      StepResult::ok);
   // u_p = dP_d + k_P e_P, e_V = u_p - V, a_c = ddP_d + k_V e_V with k_P = (1.48, 1.48, 1.2), k_V = (6, 6, 4.8)
   const Vec3<S> e_P(S(0.2), S(-0.3), S(0.1));
   const Vec3<S> u_p(S(0.5) + S(1.48) * S(0.2), S(0.2) - S(1.48) * S(0.3), S(-0.1) + S(1.2) * S(0.1));
@@ -57,11 +58,13 @@ TYPED_TEST(HandComputed, BioBacksteppingEq11FromPrimedFilters) {
   const PositionState<S> before = st;
   const S h = S(0.01);
   PositionOutput<S> o;
-  ASSERT_EQ(position_step(PositionLaw::bio_backstepping, pp, preset.controller.model, st, ref, p, v, h, o), StepResult::ok);
+  ASSERT_EQ(position_step(PositionLaw::bio_backstepping, pp, preset.controller.model, st, ref, p, v, h, o),
+            StepResult::ok);
   // E_P: the filter (A_P = 0.4, B_P = 0.8) on e_P, stepped from its previous value; its new value is used
   const Vec3<S> e_P(S(0.2), S(-0.3), S(0.1));
   Vec3<S> E_P, E_V;
-  for (int i = 0; i < 3; ++i) E_P[i] = shunting_by_hand(S(0.4), S(0.8), S(-0.8), before.position_filter.E[i], e_P[i], h);
+  for (int i = 0; i < 3; ++i)
+    E_P[i] = shunting_by_hand(S(0.4), S(0.8), S(-0.8), before.position_filter.E[i], e_P[i], h);
   const Vec3<S> u_p(S(0.5) + S(1.48) * E_P[0], S(0.2) + S(1.48) * E_P[1], S(-0.1) + S(1.2) * E_P[2]);
   const Vec3<S> e_V = u_p - v;
   // E_V: the filter (A_V = 0.25, B_V = 1) on e_V
@@ -87,8 +90,9 @@ TYPED_TEST(HandComputed, TiltMapsInvertTheThrustVectorAtAnyYaw) {
   // exact: T R(phi, theta, psi) e3 = m (a + g e3), with R from Eigen's rotations (not rotation.hpp)
   const auto t = acceleration_to_attitude(pp, model, a, psi);
   using AA = Eigen::AngleAxis<S>;
-  const Mat3<S> R = (AA(psi, Vec3<S>::UnitZ()) * AA(t.euler_c.y(), Vec3<S>::UnitY()) * AA(t.euler_c.x(), Vec3<S>::UnitX()))
-                        .toRotationMatrix();
+  const Mat3<S> R =
+      (AA(psi, Vec3<S>::UnitZ()) * AA(t.euler_c.y(), Vec3<S>::UnitY()) * AA(t.euler_c.x(), Vec3<S>::UnitX()))
+          .toRotationMatrix();
   this->expect_near(t.thrust_N * R.col(2), m * (a + Vec3<S>(0, 0, g)), "thrust vector");
   EXPECT_EQ(t.euler_c.z(), psi);
   EXPECT_FALSE(t.tilt_limited);
@@ -130,7 +134,8 @@ TYPED_TEST(HandComputed, CascadeStepComposesItsLoops) {
     const auto& o = ctl.output();
     PositionOutput<S> po;
     ASSERT_EQ(position_step(named.kind.position, preset.controller.position, preset.controller.model, st.position,
-                            moving_reference<S>(), x.p_W, x.v_W, h, po), StepResult::ok);
+                            moving_reference<S>(), x.p_W, x.v_W, h, po),
+              StepResult::ok);
     const Vec3<S> w_c = angle_step(preset.controller.angle, st.angle, po.target.euler_c, x.euler, h);
     RateOutput<S> ro;
     ASSERT_EQ(rate_step(named.kind.rate, preset.controller.rate, preset.controller.model, st.rate, w_c, x.w_B, h, ro),

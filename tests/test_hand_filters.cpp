@@ -14,7 +14,8 @@ TYPED_TEST_SUITE(HandComputed, Scalars);
 
 TYPED_TEST(HandComputed, ShuntingStepWithAsymmetricBoundsFromAPrimedState) {
   using S = TypeParam;
-  ShuntingParams<S> prm{Vec3<S>(S(0.4), S(2.0), S(0.825)), Vec3<S>(S(1.2), S(0.8), S(1.8)), Vec3<S>(S(-0.5), S(-2.0), S(-1.0))};
+  ShuntingParams<S> prm{Vec3<S>(S(0.4), S(2.0), S(0.825)), Vec3<S>(S(1.2), S(0.8), S(1.8)),
+                        Vec3<S>(S(-0.5), S(-2.0), S(-1.0))};
   ShuntingState<S> st;
   st.E = Vec3<S>(S(0.3), S(-1.1), S(0.9));
   const Vec3<S> e(S(1.7), S(-0.6), S(-3.0));

@@ -40,7 +40,8 @@ TYPED_TEST(HandComputed, AngleLoopWithFeedforwardAndWrappedYaw) {
   // unprimed: no feedforward on the first step
   AngleState<S> fresh;
   const Vec3<S> first = angle_step(prm, fresh, euler_c, euler, h);
-  this->expect_near(first, body_rates_of(euler.x(), euler.y(), Vec3<S>(S(8) * e[0], S(8) * e[1], S(4) * e[2])), "first");
+  this->expect_near(first, body_rates_of(euler.x(), euler.y(), Vec3<S>(S(8) * e[0], S(8) * e[1], S(4) * e[2])),
+                    "first");
   EXPECT_TRUE(fresh.primed);
 }
 
@@ -82,7 +83,8 @@ template <typename Scalar> struct RateCase {
     c.dw_c = (c.w_c - st.w_c_prev) / h;
     c.integral = st.e_integral + c.e * h;
     // -I^-1 (w x I w), component by component: (w x Iw)_x = w_y I_z w_z - w_z I_y w_y, ...
-    const Vec3<Scalar> wxIw(w.y() * I.z() * w.z() - w.z() * I.y() * w.y(), w.z() * I.x() * w.x() - w.x() * I.z() * w.z(),
+    const Vec3<Scalar> wxIw(w.y() * I.z() * w.z() - w.z() * I.y() * w.y(),
+                            w.z() * I.x() * w.x() - w.x() * I.z() * w.z(),
                             w.x() * I.y() * w.y() - w.y() * I.x() * w.x());
     for (int i = 0; i < 3; ++i) {
       c.S_literal[i] = c.de[i] + prm.surface.a1[i] * c.e[i] + prm.surface.a2[i] * c.integral[i];
@@ -92,21 +94,23 @@ template <typename Scalar> struct RateCase {
       // [P] Eq. (18) corrected: D = (dU + dL)/2 - (dU - dL)/2 sgn(S)
       const auto D = [&](Scalar S) {
         const Scalar sg = S > 0 ? Scalar(1) : (S < 0 ? Scalar(-1) : Scalar(0));
-        return (prm.delta_upper[i] + prm.delta_lower[i]) / Scalar(2) - (prm.delta_upper[i] - prm.delta_lower[i]) / Scalar(2) * sg;
+        return (prm.delta_upper[i] + prm.delta_lower[i]) / Scalar(2) -
+               (prm.delta_upper[i] - prm.delta_lower[i]) / Scalar(2) * sg;
       };
       // [P] Eq. (17): u_q = G^-1 ((k_e de + a2 e)/a1 + dw_c + I^-1 (w x I w) - D), G = I^-1 k_sigma
       c.u_q_literal[i] = I[i] / prm.k_sigma[i] *
                          ((prm.surface.k_e * c.de[i] + prm.surface.a2[i] * c.e[i]) / prm.surface.a1[i] + c.dw_c[i] +
                           wxIw[i] / I[i] - D(c.S_literal[i]));
-      c.u_q_firmware[i] = I[i] / prm.k_sigma[i] *
-                          (prm.fbsmc.rate_gain[i] * c.e[i] + c.dw_c[i] + wxIw[i] / I[i] - D(c.S_firmware[i]));
+      c.u_q_firmware[i] =
+          I[i] / prm.k_sigma[i] * (prm.fbsmc.rate_gain[i] * c.e[i] + c.dw_c[i] + wxIw[i] / I[i] - D(c.S_firmware[i]));
     }
     return c;
   }
 };
 
-template <typename Scalar> void expect_rate_common(const RateOutput<Scalar>& o, const RateState<Scalar>& st,
-                                                   const typename RateCase<Scalar>::Common& c, bool firmware) {
+template <typename Scalar>
+void expect_rate_common(const RateOutput<Scalar>& o, const RateState<Scalar>& st,
+                        const typename RateCase<Scalar>::Common& c, bool firmware) {
   using T = HandComputed<Scalar>;
   T::expect_near(o.w_c_B, c.w_c, "w_c");
   T::expect_near(o.e_Omega, c.e, "e_Omega");
@@ -140,7 +144,8 @@ TYPED_TEST(HandComputed, SaturatedSlidingModeEq20InAndOutOfTheClamp) {
   rc.prm.sat.bound = Vec3<S>(S(1.8), S(0.05), S(1.8));  // y: k_s |S| far above the bound, clipped
   const auto c = rc.by_hand();
   RateOutput<S> o;
-  ASSERT_EQ(rate_step(RateLaw::sliding_mode_saturation, rc.prm, rc.model, rc.st, rc.w_c, rc.w, rc.h, o), StepResult::ok);
+  ASSERT_EQ(rate_step(RateLaw::sliding_mode_saturation, rc.prm, rc.model, rc.st, rc.w_c, rc.w, rc.h, o),
+            StepResult::ok);
   expect_rate_common(o, rc.st, c, false);
   ASSERT_GT(std::abs(rc.prm.sat.k_s.y() * c.S_literal.y()), S(2) * rc.prm.sat.bound.y());
   for (int i = 0; i < 3; ++i) {
@@ -176,7 +181,8 @@ TYPED_TEST(HandComputed, FirmwareRateBioSlidingMode) {
   const RateState<S> before = rc.st;
   const auto c = rc.by_hand();
   RateOutput<S> o;
-  ASSERT_EQ(rate_step(RateLaw::bio_sliding_mode_firmware, rc.prm, rc.model, rc.st, rc.w_c, rc.w, rc.h, o), StepResult::ok);
+  ASSERT_EQ(rate_step(RateLaw::bio_sliding_mode_firmware, rc.prm, rc.model, rc.st, rc.w_c, rc.w, rc.h, o),
+            StepResult::ok);
   expect_rate_common(o, rc.st, c, true);
   const auto& f = rc.prm.fbsmc.filter;
   for (int i = 0; i < 3; ++i) {

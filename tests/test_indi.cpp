@@ -44,8 +44,8 @@ TYPED_TEST(IndiTest, StepMatchesHandComputedFiltersAndIncrement) {
   // nu = k_rate (w_c - w); tau = tau_f + I (nu - dw_f)
   const double a = 1.0 - std::exp(-2.0 * 3.14159265358979323846 * 15.0 * 1e-3);
   const double w_prev[3] = {0.1, -0.2, 0.3}, dwf[3] = {1.5, -0.5, 0.25}, tf[3] = {1e-3, -2e-3, 5e-4},
-               ta[3] = {2e-3, -1e-3, 1e-4}, wc[3] = {0.4, 0.1, -0.2}, wm[3] = {0.12, -0.21, 0.33},
-               k[3] = {20, 25, 10}, J[3] = {2e-4, 3e-4, 5e-4};
+               ta[3] = {2e-3, -1e-3, 1e-4}, wc[3] = {0.4, 0.1, -0.2}, wm[3] = {0.12, -0.21, 0.33}, k[3] = {20, 25, 10},
+               J[3] = {2e-4, 3e-4, 5e-4};
   for (int i = 0; i < 3; ++i) {
     const double dw = (wm[i] - w_prev[i]) / 1e-3;
     const double dw_f = dwf[i] + a * (dw - dwf[i]);

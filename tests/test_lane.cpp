@@ -27,8 +27,8 @@ template <typename T> using L = Lane<T, width<T>>;
 /// |a - b| in units of the last place of b (the C library's value, in T).
 template <typename T> double ulps(T a, T b) {
   if (a == b) return 0;
-  const double scale = std::ldexp(1.0, std::ilogb(b == T(0) ? std::numeric_limits<T>::min() : b) -
-                                           std::numeric_limits<T>::digits + 1);
+  const double scale =
+      std::ldexp(1.0, std::ilogb(b == T(0) ? std::numeric_limits<T>::min() : b) - std::numeric_limits<T>::digits + 1);
   return std::abs(double(a) - double(b)) / scale;
 }
 
@@ -66,7 +66,7 @@ TYPED_TEST(LaneTest, ElementaryFunctionsAreTheCLibrarysWithinAFewUlpsLaneByLane)
   const T inf = std::numeric_limits<T>::infinity(), nan = std::numeric_limits<T>::quiet_NaN();
   const T ys[] = {T(0), T(-0.0), T(1), T(-1), inf, -inf, nan, T(0)};
   const T xs[] = {T(0), T(-0.0), inf, -inf, T(1), T(-1), T(1), T(-0.0)};
-  for (int k = 0; k < 8; k += N > 8 ? 8 : N) {
+  for (int k = 0; k<8; k += N> 8 ? 8 : N) {
     L<T> y = T(0), x = T(1);
     for (int i = 0; i < N && k + i < 8; ++i) y.set(i, ys[k + i]), x.set(i, xs[k + i]);
     const L<T> a = atan2(y, x);

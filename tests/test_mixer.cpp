@@ -10,8 +10,8 @@
 namespace {
 
 using bioquad::Mat4;
-using bioquad::RotorAllocation;
 using bioquad::MixerOutput;
+using bioquad::RotorAllocation;
 using bioquad::Vec3;
 using bioquad::Vec4;
 using bioquad::VehicleParams;
@@ -221,7 +221,8 @@ TYPED_TEST(MixerTest, RoundTripOfAFeasibleCommandNeedingYaw) {
   EXPECT_FALSE(out.saturation.any());
   EXPECT_LT((out.rotor_speed_radps - w).cwiseAbs().maxCoeff(), this->speed_tol()) << out.rotor_speed_radps.transpose();
   this->expect_wrench_near(out.achieved, cmd, "feasible with yaw");
-  this->expect_wrench_near(geometric_wrench(this->veh, out.rotor_speed_radps), cmd, "feasible with yaw (rotor geometry)");
+  this->expect_wrench_near(geometric_wrench(this->veh, out.rotor_speed_radps), cmd,
+                           "feasible with yaw (rotor geometry)");
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -262,7 +263,8 @@ TYPED_TEST(MixerTest, TooMuchThrustIsClippedKeepingRollAndPitch) {
   for (int k = 0; k < 200; ++k) {
     const bool high = k % 2 == 0;
     Wrench<S> cmd;
-    cmd.thrust_N = high ? this->uniform(1.01, 3.0) * this->thrust_scale() : this->uniform(-3.0, -0.01) * this->thrust_scale();
+    cmd.thrust_N =
+        high ? this->uniform(1.01, 3.0) * this->thrust_scale() : this->uniform(-3.0, -0.01) * this->thrust_scale();
     cmd.tau_B.x() = this->uniform(-0.3, 0.3) * this->torque_scale();
     cmd.tau_B.y() = this->uniform(-0.3, 0.3) * this->torque_scale();
     const MixerOutput<S> out = bioquad::mix(this->mixer, cmd);
@@ -334,8 +336,7 @@ TYPED_TEST(MixerTest, WildCommandsStayInsideTheLimits) {
       EXPECT_TRUE(out.saturation.yaw || miss.z() <= big * this->yaw_scale()) << "sample " << k;
       EXPECT_TRUE(out.saturation.roll_pitch || miss.template head<2>().maxCoeff() <= big * this->torque_scale())
           << "sample " << k;
-      EXPECT_TRUE(out.saturation.thrust ||
-                  std::abs(out.achieved.thrust_N - cmd.thrust_N) <= big * this->thrust_scale())
+      EXPECT_TRUE(out.saturation.thrust || std::abs(out.achieved.thrust_N - cmd.thrust_N) <= big * this->thrust_scale())
           << "sample " << k;
       if (!out.saturation.any()) {
         this->expect_wrench_near(out.achieved, cmd, "unflagged");

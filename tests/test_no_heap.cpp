@@ -55,7 +55,8 @@ TYPED_TEST(NoHeapTest, CascadeStepPlantAndMixerDoNotAllocate) {
   const Helix<S> helix;
   const RotorAllocation<S> plant_mixer = RotorAllocation<S>::make(preset.vehicle);
   Controller<S> controllers[std::size(controller_kinds)];
-  for (std::size_t i = 0; i < std::size(controller_kinds); ++i) controllers[i] = Controller<S>(controller_kinds[i].kind, preset.controller);
+  for (std::size_t i = 0; i < std::size(controller_kinds); ++i)
+    controllers[i] = Controller<S>(controller_kinds[i].kind, preset.controller);
   PlantState<S> x;
   x.p_W = {S(0), S(0), S(-8)};
   const S dt = S(1) / preset.control_rate_hz;

@@ -13,9 +13,9 @@ namespace {
 
 using bioquad::Euler;
 using bioquad::Mat3;
-using bioquad::RotorAllocation;
 using bioquad::PlantInput;
 using bioquad::PlantState;
+using bioquad::RotorAllocation;
 using bioquad::Vec3;
 using bioquad::Vec4;
 using bioquad::VehicleParams;
@@ -140,7 +140,8 @@ TYPED_TEST(PlantTest, PackedDerivativeIsThePlantStateDerivativeBitForBit) {
     const typename PlantState<S>::Packed expected = bioquad::derivative(this->veh, w, x, u).pack();
     for (int k = 0; k < 12; ++k) {
       S e = expected[k], got = dx_packed[k];
-      ASSERT_EQ(0, std::memcmp(&e, &got, sizeof(S))) << "i = " << i << ", component " << k << ": " << e << " vs " << got;
+      ASSERT_EQ(0, std::memcmp(&e, &got, sizeof(S)))
+          << "i = " << i << ", component " << k << ": " << e << " vs " << got;
     }
   }
 }
@@ -171,7 +172,8 @@ TYPED_TEST(PlantTest, DerivativeEqualsNewtonEulerWithRotationMatrices) {
     const Mat3<S> R = reference_rotation(x.euler[0], x.euler[1], x.euler[2]);
     S thrust = 0;
     for (int i = 0; i < 4; ++i) thrust += v.thrust_coeff * u.rotor_speed_radps[i] * u.rotor_speed_radps[i];
-    const Vec3<S> a_W = (thrust * R * Vec3<S>::UnitZ() + u.F_d_W + u.dv_W) / v.mass_kg - v.gravity_mps2 * Vec3<S>::UnitZ();
+    const Vec3<S> a_W =
+        (thrust * R * Vec3<S>::UnitZ() + u.F_d_W + u.dv_W) / v.mass_kg - v.gravity_mps2 * Vec3<S>::UnitZ();
     // The rotors spin at constant speed (held input): dh/dt = 0 in B, so I dw/dt = tau + M_d - w x (I w + h).
     const Vec3<S> h_rot = rotor_momentum_B(v.rotor_inertia_kgm2, u.rotor_speed_radps);
     const Vec3<S> H = I.cwiseProduct(x.w_B) + h_rot;
@@ -185,13 +187,12 @@ TYPED_TEST(PlantTest, DerivativeEqualsNewtonEulerWithRotationMatrices) {
     const S tol = is_float<S> ? S(2e-5) : S(1e-11);
     ASSERT_EQ(d.p_W, x.v_W) << "sample " << k;
     ASSERT_LT((d.v_W - a_W).norm(), tol * (S(1) + a_W.norm())) << "sample " << k;
-    ASSERT_LT((d.w_B - w_dot).norm(), tol * (S(1) + w_dot.norm()) * S(10)) << "sample " << k << ": " << d.w_B.transpose()
-                                                                          << " vs " << w_dot.transpose();
+    ASSERT_LT((d.w_B - w_dot).norm(), tol * (S(1) + w_dot.norm()) * S(10))
+        << "sample " << k << ": " << d.w_B.transpose() << " vs " << w_dot.transpose();
     // the central difference is O(h^2) accurate: |w| <= 5.2 rad/s, h = 1e-6 (double) or 1e-3 (float)
     const S etol = is_float<S> ? S(2e-2) : S(1e-7);
-    ASSERT_LT((d.euler - euler_dot).norm(), etol * (S(1) + euler_dot.norm())) << "sample " << k << ": "
-                                                                                << d.euler.transpose() << " vs "
-                                                                                << euler_dot.transpose();
+    ASSERT_LT((d.euler - euler_dot).norm(), etol * (S(1) + euler_dot.norm()))
+        << "sample " << k << ": " << d.euler.transpose() << " vs " << euler_dot.transpose();
   }
 }
 
@@ -211,7 +212,8 @@ TYPED_TEST(PlantTest, FixedAttitudeGivesConstantAccelerationAlongTheTiltedThrust
     u.F_d_W = this->uniform3(-0.5, 0.5);
     const Mat3<S> R = reference_rotation(x.euler[0], x.euler[1], x.euler[2]);
     const S thrust = S(4) * this->veh.thrust_coeff * u.rotor_speed_radps[0] * u.rotor_speed_radps[0];
-    const Vec3<S> a = (thrust * R.col(2) + u.dv_W + u.F_d_W) / this->veh.mass_kg - Vec3<S>(0, 0, this->veh.gravity_mps2);
+    const Vec3<S> a =
+        (thrust * R.col(2) + u.dv_W + u.F_d_W) / this->veh.mass_kg - Vec3<S>(0, 0, this->veh.gravity_mps2);
     const PlantState<S> dx = this->d(x, u);
     const S tol = is_float<S> ? S(2e-5) : S(1e-12);
     EXPECT_TRUE(dx.v_W.isApprox(a, tol)) << dx.v_W.transpose() << " vs " << a.transpose();
@@ -242,8 +244,8 @@ TYPED_TEST(PlantTest, EulerRatesForSingleAxisBodyRates) {
   x.euler = Vec3<S>(S(-0.9), 0, S(2.0));
   x.w_B = Vec3<S>(S(-2.3), 0, 0);
   EXPECT_TRUE(this->d(x, u).euler.isApprox(Vec3<S>(S(-2.3), 0, 0), tol));
-  // GIVEN roll phi, pitch theta and a pure body pitch rate q THEN (sin(phi) tan(theta), cos(phi), sin(phi)/cos(theta)) q:
-  // the body y axis, tilted by the roll, projects onto all three Euler axes.
+  // GIVEN roll phi, pitch theta and a pure body pitch rate q THEN (sin(phi) tan(theta), cos(phi), sin(phi)/cos(theta))
+  // q: the body y axis, tilted by the roll, projects onto all three Euler axes.
   const S phi = S(0.5), theta = S(0.3), q = S(1.1);
   x.euler = Vec3<S>(phi, theta, S(-1));
   x.w_B = Vec3<S>(0, q, 0);
@@ -290,8 +292,8 @@ TYPED_TEST(PlantTest, HoverSpeedHoldsTheVehicleLevelAndStill) {
     const S tol = is_float<S> ? S(1e-5) : S(1e-12);
     // The zero torque is a cancellation of four rotor moments of l b w^2 ~ 0.1 N m each, over I ~ 2.5e-4.
     const S rel = is_float<S> ? S(1e-6) : S(1e-14);
-    const S w_dot_tol = rel * S(4) * this->veh.arm_m * this->veh.thrust_coeff * w_hover * w_hover /
-                        this->veh.inertia_kgm2.minCoeff();
+    const S w_dot_tol =
+        rel * S(4) * this->veh.arm_m * this->veh.thrust_coeff * w_hover * w_hover / this->veh.inertia_kgm2.minCoeff();
     EXPECT_LT(dx.v_W.cwiseAbs().maxCoeff(), tol) << dx.v_W.transpose();
     EXPECT_LT(dx.w_B.cwiseAbs().maxCoeff(), w_dot_tol) << dx.w_B.transpose();
     EXPECT_EQ(dx.euler, Vec3<S>::Zero());
@@ -426,8 +428,8 @@ TYPED_TEST(PlantTest, EulerRateMatrixMatchesRotationKinematics) {
     Vec3<S> fd;
     for (int i = 0; i < 3; ++i) fd[i] = wrapped(fwd[i] - bwd[i]) / (S(2) * h);
     const Vec3<S> rates = bioquad::euler_rate_matrix(ang[0], ang[1]) * w;
-    ASSERT_LT((fd - rates).norm(), tol * (S(1) + rates.norm())) << "sample " << k << ": " << fd.transpose()
-                                                                 << " vs " << rates.transpose();
+    ASSERT_LT((fd - rates).norm(), tol * (S(1) + rates.norm()))
+        << "sample " << k << ": " << fd.transpose() << " vs " << rates.transpose();
   }
 }
 
@@ -527,7 +529,8 @@ TYPED_TEST(PlantTest, GyroscopicTermIsRotorMomentumCrossBodyRate) {
     const S p = x.w_B.x(), q = x.w_B.y();
     const Vec3<S> expected =
         (v.rotor_inertia_kgm2 * (s[0] - s[1] + s[2] - s[3]) * Vec3<S>(q, -p, 0)).cwiseQuotient(v.inertia_kgm2);
-    const Vec3<S> from_momentum = (-x.w_B.cross(rotor_momentum_B(v.rotor_inertia_kgm2, s))).cwiseQuotient(v.inertia_kgm2);
+    const Vec3<S> from_momentum =
+        (-x.w_B.cross(rotor_momentum_B(v.rotor_inertia_kgm2, s))).cwiseQuotient(v.inertia_kgm2);
     EXPECT_LT((with - without - expected).norm(), tol * (S(1) + expected.norm() + without.norm())) << "sample " << k;
     EXPECT_TRUE(expected.isApprox(from_momentum, tol)) << "sample " << k;
   }

@@ -29,7 +29,8 @@ TYPED_TEST(Px4Test, TorqueScaleIsAFullDifferentialAboutHover) {
   const Vec3<S> scale = px4_torque_scale(this->model);
   const RotorAllocation<S> mixer = RotorAllocation<S>::make(this->model);
   const S hover_sq = this->model.hover_rotor_speed() * this->model.hover_rotor_speed();
-  const Vec4<S> roll_sq(S(2) * hover_sq, S(0), S(0), S(2) * hover_sq), yaw_sq(S(2) * hover_sq, S(0), S(2) * hover_sq, S(0));
+  const Vec4<S> roll_sq(S(2) * hover_sq, S(0), S(0), S(2) * hover_sq),
+      yaw_sq(S(2) * hover_sq, S(0), S(2) * hover_sq, S(0));
   EXPECT_NEAR(mixer.wrench(roll_sq.cwiseSqrt()).tau_B.x(), scale.x(), scale.x() * this->tol() * 10);
   EXPECT_NEAR(mixer.wrench(yaw_sq.cwiseSqrt()).tau_B.z(), scale.z(), scale.z() * this->tol() * 10);
   // the defaults are that scale for [P] Table 1
@@ -43,7 +44,7 @@ TYPED_TEST(Px4Test, PositionStepMatchesHandComputedPidOnTheFirstAndSecondStep) {
   Px4PositionState<S> st;
   const S h = S(0.01);
   const Vec3<S> p_d(S(1), S(0), S(-0.5)), v_d(S(0.1), S(0.2), S(0)), a_d(S(0.3), S(0), S(0.1)), p = Vec3<S>::Zero(),
-      v(S(0), S(0.5), S(0.2));
+                                                                                                v(S(0), S(0.5), S(0.2));
   Px4PositionOutput<S> o;
   ASSERT_EQ(px4_position_step(prm, this->model, st, p_d, v_d, a_d, p, v, h, o), StepResult::ok);
   // THEN v_c = v_d + k_p e_p = (0.1 + 0.95, 0.2, -0.5), e_v = (1.05, -0.3, -0.7)
@@ -74,7 +75,8 @@ TYPED_TEST(Px4Test, VelocityCommandAndIntegralRespectTheirLimits) {
   // GIVEN 100 m off horizontally and 10 m below: v_c is capped at 12 m/s horizontally and 3 m/s up
   for (int k = 0; k < 2000; ++k)
     ASSERT_EQ(px4_position_step(prm, this->model, st, Vec3<S>(S(60), S(80), S(10)), Vec3<S>::Zero(), Vec3<S>::Zero(),
-                                Vec3<S>::Zero(), Vec3<S>::Zero(), S(0.01), o), StepResult::ok);
+                                Vec3<S>::Zero(), Vec3<S>::Zero(), S(0.01), o),
+              StepResult::ok);
   EXPECT_NEAR(o.v_c_W.template head<2>().norm(), S(12), this->tol() * 100);
   EXPECT_NEAR(o.v_c_W.z(), S(3), this->tol());
   // the thrust vector stays within 45 deg, and 20 s of saturated error leave the integral far below
@@ -98,7 +100,8 @@ TYPED_TEST(Px4Test, IntegralsReportTheirBoundFromTheStepTheyReachIt) {
   const S h = S(1) / S(1024);
   for (int k = 1; k <= 10100; ++k) {
     ASSERT_EQ(px4_position_step(prm, this->model, st, Vec3<S>::Zero(), Vec3<S>(S(0), S(0), S(0.5)), Vec3<S>::Zero(),
-                                Vec3<S>::Zero(), Vec3<S>::Zero(), h, o), StepResult::ok);
+                                Vec3<S>::Zero(), Vec3<S>::Zero(), h, o),
+              StepResult::ok);
     ASSERT_EQ(o.integral_limited, k >= 10046) << "step " << k;
     ASSERT_FALSE(o.thrust.tilt_limited);
   }
@@ -109,7 +112,8 @@ TYPED_TEST(Px4Test, IntegralsReportTheirBoundFromTheStepTheyReachIt) {
   Px4RateState<S> rs;
   Px4RateOutput<S> ro;
   for (int k = 1; k <= 1300; ++k) {
-    ASSERT_EQ(px4_rate_step(rp, rs, Vec3<S>(S(1), S(0), S(0)), Vec3<S>::Zero(), MixerSaturation{}, h, ro), StepResult::ok);
+    ASSERT_EQ(px4_rate_step(rp, rs, Vec3<S>(S(1), S(0), S(0)), Vec3<S>::Zero(), MixerSaturation{}, h, ro),
+              StepResult::ok);
     ASSERT_EQ(ro.integral_limited, k >= 1229) << "step " << k;
   }
 }
@@ -169,7 +173,8 @@ TYPED_TEST(Px4Test, RatePidMatchesHandComputedTermsAndFreezesItsIntegratorWhileS
   EXPECT_EQ(st.integral.y(), integral_before.y());
   EXPECT_NEAR(st.integral.z(), integral_before.z() + S(0.1 * 0.1 * 1e-3), this->tol());
   // the integral is bounded by MC_*_INT_LIM
-  for (int k = 0; k < 100000; ++k) ASSERT_EQ(px4_rate_step(prm, st, w_c * S(100), w, MixerSaturation{}, h, o), StepResult::ok);
+  for (int k = 0; k < 100000; ++k)
+    ASSERT_EQ(px4_rate_step(prm, st, w_c * S(100), w, MixerSaturation{}, h, o), StepResult::ok);
   EXPECT_LE(st.integral.cwiseAbs().maxCoeff(), S(0.3));
   EXPECT_NEAR(st.integral.x(), S(0.3), this->tol());
   // bad input leaves the state as it was

@@ -20,7 +20,7 @@ template <typename Scalar> class ShuntingTest : public ::testing::Test {
  protected:
   // Table 2's velocity filter (A = 0.25 1/s, B = -D = 1) on x, the position filter on y, sliding on z.
   ShuntingParams<Scalar> prm = ShuntingParams<Scalar>::symmetric(Vec3<Scalar>(Scalar(0.25), Scalar(0.4), Scalar(0.825)),
-                                                                  Vec3<Scalar>(Scalar(1), Scalar(0.8), Scalar(1.8)));
+                                                                 Vec3<Scalar>(Scalar(1), Scalar(0.8), Scalar(1.8)));
   static Scalar tol() { return std::is_same_v<Scalar, float> ? Scalar(2e-5) : Scalar(1e-12); }
 };
 using Scalars = bioquad::test::Scalars;
@@ -80,7 +80,7 @@ TYPED_TEST(ShuntingTest, ManySmallStepsEqualOneLargeStep) {
 TYPED_TEST(ShuntingTest, StaysInsideBoundsForRandomInputsAndAnyStep) {
   using S = TypeParam;
   std::mt19937 rng(20261213);
-  std::uniform_real_distribution<double> mag(-6.0, 4.0);  // |e| from 1e-6 to 1e4, both signs
+  std::uniform_real_distribution<double> mag(-6.0, 4.0);    // |e| from 1e-6 to 1e4, both signs
   std::uniform_real_distribution<double> logdt(-6.0, 3.0);  // dt from 1 us to 1000 s
   std::bernoulli_distribution neg(0.5);
   ShuntingState<S> st;

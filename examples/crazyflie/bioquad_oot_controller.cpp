@@ -53,9 +53,9 @@ extern "C" void controllerOutOfTree(control_t* control, const setpoint_t* setpoi
   meas.v_W = V3(Scalar(state->velocity.x), Scalar(state->velocity.y), Scalar(state->velocity.z));
   // stabilizer_types.h: the legacy attitude in degrees, its pitch inverted
   meas.euler = V3(Scalar(state->attitude.roll) * rad_per_deg, -Scalar(state->attitude.pitch) * rad_per_deg,
-                Scalar(state->attitude.yaw) * rad_per_deg);
+                  Scalar(state->attitude.yaw) * rad_per_deg);
   meas.w_B = V3(Scalar(sensors->gyro.x) * rad_per_deg, Scalar(sensors->gyro.y) * rad_per_deg,
-              Scalar(sensors->gyro.z) * rad_per_deg);
+                Scalar(sensors->gyro.z) * rad_per_deg);
   const Scalar dt_s = Scalar(1) / Scalar(RATE_MAIN_LOOP);
   if (bioquad_oot::g_pair.update(ref, meas, dt_s) != bioquad::StepResult::ok) return;  // keep the last command
   const bioquad::Wrench<Scalar>& w = bioquad_oot::g_pair.output().command;

@@ -31,7 +31,7 @@ using Pair = bioquad::Controller<Scalar>;
 void set_kind(bioquad::ControllerKind kind) noexcept;
 #else
 using Pair = bioquad::Cascade<bioquad::Backstepping<Scalar, bioquad::PositionLaw::BIOQUAD_OOT_POSITION>,
-                             bioquad::SlidingMode<Scalar, bioquad::RateLaw::BIOQUAD_OOT_RATE>>;
+                              bioquad::SlidingMode<Scalar, bioquad::RateLaw::BIOQUAD_OOT_RATE> >;
 #endif
 /// The pair's gains and its loops' divisions of the 1 kHz tick (a firmware sets them once before flight).
 void set_params(const bioquad::ControllerParams<Scalar>& params) noexcept;

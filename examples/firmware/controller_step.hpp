@@ -16,20 +16,21 @@ using FlightController =
 /// every library function of the step is inlined into it, so the pair's laws are compiled for their
 /// constant kind (only libm stays out of line).
 [[gnu::noinline, gnu::flatten]] bioquad::StepResult control_step(FlightController& controller,
-                                                   const bioquad::ReferenceSample<float>& reference,
-                                                   const bioquad::PlantState<float>& measured, float dt_s) noexcept;
+                                                                 const bioquad::ReferenceSample<float>& reference,
+                                                                 const bioquad::PlantState<float>& measured,
+                                                                 float dt_s) noexcept;
 
 /// The same through the run-time-selected controller of every pair (the simulator's type).
 [[gnu::noinline]] bioquad::StepResult control_step(bioquad::Controller<float>& controller,
                                                    const bioquad::ReferenceSample<float>& reference,
-                                                   const bioquad::PlantState<float>& measured,
-                                                   float dt_s) noexcept;
+                                                   const bioquad::PlantState<float>& measured, float dt_s) noexcept;
 
 /// The same for any of [P]'s other pairs as a FixedPair, flattened alike (the replay measures each).
 template <bioquad::PositionLaw P, bioquad::RateLaw R>
 [[gnu::noinline, gnu::flatten]] bioquad::StepResult control_step(bioquad::FixedPair<float, P, R>& controller,
-                                                   const bioquad::ReferenceSample<float>& reference,
-                                                   const bioquad::PlantState<float>& measured, float dt_s) noexcept {
+                                                                 const bioquad::ReferenceSample<float>& reference,
+                                                                 const bioquad::PlantState<float>& measured,
+                                                                 float dt_s) noexcept {
   return controller.update(reference, measured, dt_s);
 }
 

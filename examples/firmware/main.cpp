@@ -103,27 +103,43 @@ template <typename F> void time_libm(const char* name, F f, std::uint32_t milli_
 }
 
 void libm_costs(std::uint32_t milli_ipt) {
-  time_libm(nullptr, [](float x, float) { return x; }, milli_ipt);
-  time_libm("sinf", [](float x, float) { return std::sin(x); }, milli_ipt);
-  time_libm("cosf", [](float x, float) { return std::cos(x); }, milli_ipt);
-  time_libm("tanf", [](float x, float) { return std::tan(x * 20.94f); }, milli_ipt);
-  time_libm("atan2f", [](float x, float y) { return std::atan2(x, y); }, milli_ipt);
-  time_libm("sqrtf", [](float, float y) { return std::sqrt(y); }, milli_ipt);
-  time_libm("expm1f", [](float x, float) { return std::expm1(-x * 1e-3f); }, milli_ipt);
-  time_libm("fmodf", [](float x, float) { return std::fmod(x + 3.14159265f, 6.28318531f); }, milli_ipt);
+  time_libm(
+      nullptr, [](float x, float) { return x; }, milli_ipt);
+  time_libm(
+      "sinf", [](float x, float) { return std::sin(x); }, milli_ipt);
+  time_libm(
+      "cosf", [](float x, float) { return std::cos(x); }, milli_ipt);
+  time_libm(
+      "tanf", [](float x, float) { return std::tan(x * 20.94f); }, milli_ipt);
+  time_libm(
+      "atan2f", [](float x, float y) { return std::atan2(x, y); }, milli_ipt);
+  time_libm(
+      "sqrtf", [](float, float y) { return std::sqrt(y); }, milli_ipt);
+  time_libm(
+      "expm1f", [](float x, float) { return std::expm1(-x * 1e-3f); }, milli_ipt);
+  time_libm(
+      "fmodf", [](float x, float) { return std::fmod(x + 3.14159265f, 6.28318531f); }, milli_ipt);
   // bioquad's own (include/bioquad/elementary.hpp), which the cascade calls instead: sin and cos together on
   // the kernel's interval and past pi/4 (the reduction; both results used, plus one addition), atan2 at a
   // small tilt, the shunting factor's phi1
-  time_libm("elementary::sincos", [](float x, float) {
-    const bioquad::SinCos<float> r = bioquad::elementary::sincos(x);
-    return r.sin + r.cos;
-  }, milli_ipt);
-  time_libm("elementary::sincos_reduced", [](float x, float y) {
-    const bioquad::SinCos<float> r = bioquad::elementary::sincos(x + y);
-    return r.sin + r.cos;
-  }, milli_ipt);
-  time_libm("elementary::atan2", [](float x, float y) { return bioquad::elementary::atan2(x, y); }, milli_ipt);
-  time_libm("elementary::phi1", [](float x, float) { return bioquad::elementary::phi1(-x * 0.1f); }, milli_ipt);
+  time_libm(
+      "elementary::sincos",
+      [](float x, float) {
+        const bioquad::SinCos<float> r = bioquad::elementary::sincos(x);
+        return r.sin + r.cos;
+      },
+      milli_ipt);
+  time_libm(
+      "elementary::sincos_reduced",
+      [](float x, float y) {
+        const bioquad::SinCos<float> r = bioquad::elementary::sincos(x + y);
+        return r.sin + r.cos;
+      },
+      milli_ipt);
+  time_libm(
+      "elementary::atan2", [](float x, float y) { return bioquad::elementary::atan2(x, y); }, milli_ipt);
+  time_libm(
+      "elementary::phi1", [](float x, float) { return bioquad::elementary::phi1(-x * 0.1f); }, milli_ipt);
 }
 
 bool parse_args(char* cmdline, const char*& in_path, const char*& out_path) {
@@ -350,14 +366,30 @@ int main() {
   // outputs as the run-time controller's at every step.
   using PL = PositionLaw;
   using RL = RateLaw;
-  ok = replay_fixed<PL::conventional_backstepping, RL::sliding_mode_sign>("cb-smc", in_path, preset.controller, header, overhead, milli_ipt) && ok;
-  ok = replay_fixed<PL::conventional_backstepping, RL::sliding_mode_saturation>("cb-sat", in_path, preset.controller, header, overhead, milli_ipt) && ok;
-  ok = replay_fixed<PL::conventional_backstepping, RL::bio_sliding_mode>("cb-bsmc", in_path, preset.controller, header, overhead, milli_ipt) && ok;
-  ok = replay_fixed<PL::bio_backstepping, RL::sliding_mode_sign>("bb-smc", in_path, preset.controller, header, overhead, milli_ipt) && ok;
-  ok = replay_fixed<PL::bio_backstepping, RL::sliding_mode_saturation>("bb-sat", in_path, preset.controller, header, overhead, milli_ipt) && ok;
-  ok = replay_fixed<PL::bio_backstepping, RL::bio_sliding_mode>("bb-bsmc", in_path, preset.controller, header, overhead, milli_ipt) && ok;
-  ok = replay_fixed<PL::conventional_backstepping, RL::bio_sliding_mode_firmware>("cb-fbsmc", in_path, preset.controller, header, overhead, milli_ipt) && ok;
-  ok = replay_fixed<PL::bio_backstepping, RL::bio_sliding_mode_firmware>("bb-fbsmc", in_path, preset.controller, header, overhead, milli_ipt) && ok;
+  ok = replay_fixed<PL::conventional_backstepping, RL::sliding_mode_sign>("cb-smc", in_path, preset.controller, header,
+                                                                          overhead, milli_ipt) &&
+       ok;
+  ok = replay_fixed<PL::conventional_backstepping, RL::sliding_mode_saturation>("cb-sat", in_path, preset.controller,
+                                                                                header, overhead, milli_ipt) &&
+       ok;
+  ok = replay_fixed<PL::conventional_backstepping, RL::bio_sliding_mode>("cb-bsmc", in_path, preset.controller, header,
+                                                                         overhead, milli_ipt) &&
+       ok;
+  ok = replay_fixed<PL::bio_backstepping, RL::sliding_mode_sign>("bb-smc", in_path, preset.controller, header, overhead,
+                                                                 milli_ipt) &&
+       ok;
+  ok = replay_fixed<PL::bio_backstepping, RL::sliding_mode_saturation>("bb-sat", in_path, preset.controller, header,
+                                                                       overhead, milli_ipt) &&
+       ok;
+  ok = replay_fixed<PL::bio_backstepping, RL::bio_sliding_mode>("bb-bsmc", in_path, preset.controller, header, overhead,
+                                                                milli_ipt) &&
+       ok;
+  ok = replay_fixed<PL::conventional_backstepping, RL::bio_sliding_mode_firmware>(
+           "cb-fbsmc", in_path, preset.controller, header, overhead, milli_ipt) &&
+       ok;
+  ok = replay_fixed<PL::bio_backstepping, RL::bio_sliding_mode_firmware>("bb-fbsmc", in_path, preset.controller, header,
+                                                                         overhead, milli_ipt) &&
+       ok;
 
   // Loops at their own rates (issue 12): the firmware preset's 1 kHz rate loop with the position loop every
   // 1, 4 and 10 steps (1 kHz, 250 Hz, 100 Hz), on the same inputs stepped at 1 ms; cost only, no outputs.

@@ -87,9 +87,9 @@ void print(std::int64_t value) noexcept {
 
 void exit(bool success) noexcept {
   // AArch32 SYS_EXIT takes the reason code itself in r1, not a parameter block.
-  call(SYS_EXIT, reinterpret_cast<const void*>(success ? ADP_Stopped_ApplicationExit : ADP_Stopped_RunTimeErrorUnknown));
-  for (;;) {
-  }
+  call(SYS_EXIT,
+       reinterpret_cast<const void*>(success ? ADP_Stopped_ApplicationExit : ADP_Stopped_RunTimeErrorUnknown));
+  for (;;) {}
 }
 
 }  // namespace semihosting

@@ -25,12 +25,12 @@ enum class RateLaw {
 /// lightly damped outer loop (docs/paper-notes.md, C6).
 template <typename Scalar> struct AngleParams {
   Vec3<Scalar> k_Theta = Vec3<Scalar>(Scalar(8), Scalar(8), Scalar(4));  ///< K_Theta [1/s]; not in [P]
-  bool command_rate_feedforward = true;  ///< include dTheta_c in u_theta
+  bool command_rate_feedforward = true;                                  ///< include dTheta_c in u_theta
 };
 
 template <typename Scalar> struct AngleState {
   Vec3<Scalar> euler_c_prev = Vec3<Scalar>::Zero();  ///< previous angle command [rad]
-  Mask<Scalar> primed = false;                      ///< euler_c_prev holds a command (per drone with lanes)
+  Mask<Scalar> primed = false;                       ///< euler_c_prev holds a command (per drone with lanes)
 };
 
 /// [P] Eq. (13)'s sliding surface S = de_Omega + a1 e_Omega + a2 int e_Omega, and the k_e of Eq. (17):
@@ -105,20 +105,20 @@ template <typename Scalar> struct RateParams {
 };
 
 template <typename Scalar> struct RateState {
-  Vec3<Scalar> e_prev = Vec3<Scalar>::Zero();     ///< e_Omega at the previous step (zero: at rest before start)
-  Vec3<Scalar> w_c_prev = Vec3<Scalar>::Zero();   ///< w_c at the previous step
-  Vec3<Scalar> e_integral = Vec3<Scalar>::Zero(); ///< integral of e_Omega [rad]
-  ShuntingState<Scalar> sliding_filter;           ///< E_S (the bsmc or fbsmc filter, whichever law runs)
+  Vec3<Scalar> e_prev = Vec3<Scalar>::Zero();      ///< e_Omega at the previous step (zero: at rest before start)
+  Vec3<Scalar> w_c_prev = Vec3<Scalar>::Zero();    ///< w_c at the previous step
+  Vec3<Scalar> e_integral = Vec3<Scalar>::Zero();  ///< integral of e_Omega [rad]
+  ShuntingState<Scalar> sliding_filter;            ///< E_S (the bsmc or fbsmc filter, whichever law runs)
 };
 
 template <typename Scalar> struct RateOutput {
-  Vec3<Scalar> w_c_B = Vec3<Scalar>::Zero();         ///< rate command after the slew limit [rad/s]
-  Vec3<Scalar> e_Omega = Vec3<Scalar>::Zero();       ///< body-rate error w_c_B - w_B [rad/s]
-  Vec3<Scalar> S = Vec3<Scalar>::Zero();             ///< sliding surface [rad/s^2], Eq. (13) (S_f for fbsmc)
-  Vec3<Scalar> u_q = Vec3<Scalar>::Zero();           ///< equivalent control [N m / k_sigma], Eq. (17)
-  Vec3<Scalar> reaching_term = Vec3<Scalar>::Zero(); ///< added to u_q: k_s sgn(S), clip(k_s S, -B_S, B_S) or E_S
-  Vec3<Scalar> E_S = Vec3<Scalar>::Zero();           ///< shunting output on S (zero unless bsmc or fbsmc)
-  Vec3<Scalar> tau_B = Vec3<Scalar>::Zero();         ///< torque command k_sigma u_Omega [N m]
+  Vec3<Scalar> w_c_B = Vec3<Scalar>::Zero();          ///< rate command after the slew limit [rad/s]
+  Vec3<Scalar> e_Omega = Vec3<Scalar>::Zero();        ///< body-rate error w_c_B - w_B [rad/s]
+  Vec3<Scalar> S = Vec3<Scalar>::Zero();              ///< sliding surface [rad/s^2], Eq. (13) (S_f for fbsmc)
+  Vec3<Scalar> u_q = Vec3<Scalar>::Zero();            ///< equivalent control [N m / k_sigma], Eq. (17)
+  Vec3<Scalar> reaching_term = Vec3<Scalar>::Zero();  ///< added to u_q: k_s sgn(S), clip(k_s S, -B_S, B_S) or E_S
+  Vec3<Scalar> E_S = Vec3<Scalar>::Zero();            ///< shunting output on S (zero unless bsmc or fbsmc)
+  Vec3<Scalar> tau_B = Vec3<Scalar>::Zero();          ///< torque command k_sigma u_Omega [N m]
 };
 
 /// [P] Eq. (5) angle loop (see AngleParams) when its command may come at a slower rate than the loop runs:
@@ -207,7 +207,7 @@ RateOutput<Scalar> rate_update(RateLaw law, const RateParams<Scalar>& prm, const
     case RateLaw::sliding_mode_saturation:  // [P] Eq. (20), corrected (E10)
       o.reaching_term = prm.sat.k_s.cwiseProduct(o.S).cwiseMax(-prm.sat.bound).cwiseMin(prm.sat.bound);
       break;
-    case RateLaw::bio_sliding_mode:  // [P] Eq. (8) on S, then Eq. (21)
+    case RateLaw::bio_sliding_mode:             // [P] Eq. (8) on S, then Eq. (21)
     case RateLaw::bio_sliding_mode_firmware: {  // [P] Eq. (8) on lambda S_f (C14)
       const ShuntingParams<Scalar>& filter = firmware ? fb.filter : prm.bsmc.filter;
       const Vec3<Scalar> filter_input = firmware ? fb.surface_gain.cwiseProduct(o.S).eval() : o.S;

@@ -33,15 +33,15 @@ template <typename Scalar> struct BioIntegralParams {
 };
 
 template <typename Scalar> struct BioIntegralState {
-  PositionState<Scalar> backstepping;               ///< E_P, E_V of [P] Eq. (11)
-  Vec3<Scalar> v_hat_W = Vec3<Scalar>::Zero();      ///< observer velocity [m/s]
-  ShuntingState<Scalar> disturbance_filter;         ///< E_d = d_hat [m/s^2]
-  bool primed = false;                              ///< v_hat_W holds an estimate
+  PositionState<Scalar> backstepping;           ///< E_P, E_V of [P] Eq. (11)
+  Vec3<Scalar> v_hat_W = Vec3<Scalar>::Zero();  ///< observer velocity [m/s]
+  ShuntingState<Scalar> disturbance_filter;     ///< E_d = d_hat [m/s^2]
+  bool primed = false;                          ///< v_hat_W holds an estimate
 };
 
 template <typename Scalar> struct BioIntegralOutput {
-  Vec3<Scalar> d_hat_W = Vec3<Scalar>::Zero();        ///< disturbance estimate [m/s^2]
-  Vec3<Scalar> e_observer_W = Vec3<Scalar>::Zero();   ///< v - v_hat- [m/s]
+  Vec3<Scalar> d_hat_W = Vec3<Scalar>::Zero();       ///< disturbance estimate [m/s^2]
+  Vec3<Scalar> e_observer_W = Vec3<Scalar>::Zero();  ///< v - v_hat- [m/s]
 };
 
 /// One step of bbi. `a_applied_W` is a_m above: the acceleration the rotors gave over the last control
@@ -51,8 +51,9 @@ template <typename Scalar>
 StepResult bio_integral_position_step(const PositionParams<Scalar>& bb, const BioIntegralParams<Scalar>& prm,
                                       const VehicleParams<Scalar>& model, BioIntegralState<Scalar>& st,
                                       const ReferenceSample<Scalar>& ref, const NoDeduce<Vec3<Scalar>>& p_W,
-                                      const NoDeduce<Vec3<Scalar>>& v_W, const NoDeduce<Vec3<Scalar>>& a_applied_W, NoDeduce<Scalar> dt_s,
-                                      PositionOutput<Scalar>& out, BioIntegralOutput<Scalar>& obs) noexcept {
+                                      const NoDeduce<Vec3<Scalar>>& v_W, const NoDeduce<Vec3<Scalar>>& a_applied_W,
+                                      NoDeduce<Scalar> dt_s, PositionOutput<Scalar>& out,
+                                      BioIntegralOutput<Scalar>& obs) noexcept {
   if (!valid_dt(dt_s)) return StepResult::invalid_dt;
   if (!all_finite(a_applied_W)) return StepResult::invalid_input;
   BioIntegralState<Scalar> next = st;
@@ -66,8 +67,8 @@ StepResult bio_integral_position_step(const PositionParams<Scalar>& bb, const Bi
     const Vec3<Scalar> v_pred = st.v_hat_W + dt_s * (a_applied_W + st.disturbance_filter.E);
     b.e_observer_W = v_W - v_pred;
     next.v_hat_W = v_pred + dt_s * Scalar(2) * prm.observer_rate_radps.cwiseProduct(b.e_observer_W);
-    const Vec3<Scalar> input = prm.observer_rate_radps.cwiseAbs2().cwiseProduct(b.e_observer_W)
-                                   .cwiseQuotient(prm.disturbance_bound_mps2);
+    const Vec3<Scalar> input =
+        prm.observer_rate_radps.cwiseAbs2().cwiseProduct(b.e_observer_W).cwiseQuotient(prm.disturbance_bound_mps2);
     // [P] Eq. (8) with A = 0: the bounded integral
     if (shunting_step(prm.disturbance_filter(), next.disturbance_filter, input, dt_s) != StepResult::ok)
       return StepResult::invalid_input;

@@ -15,20 +15,20 @@ namespace bioquad {
 
 /// What a cascade step computed, for every pair alike (the simulator logs it).
 template <typename Scalar> struct CascadeOutput {
-  PositionOutput<Scalar> position;             ///< e_P, v_c, a_c, E_P, E_V, thrust and angle commands
+  PositionOutput<Scalar> position;  ///< e_P, v_c, a_c, E_P, E_V, thrust and angle commands
   /// The attitude command as a rotation R_WB_c, for the SO(3) laws (lee, px4). [P]'s Euler path does not
   /// form it: there it stays the identity and position.target.euler_c is the command
   /// (rotation_W_B(euler_c) is the same attitude).
   Mat3<Scalar> attitude_c_R = Mat3<Scalar>::Identity();
   Vec3<Scalar> thrust_vector_W = Vec3<Scalar>::Zero();  ///< specific thrust commanded (SO(3) laws) [m/s^2]
-  Vec3<Scalar> d_hat_W = Vec3<Scalar>::Zero();  ///< bbi's disturbance estimate [m/s^2] (zero for the others)
-  Vec3<Scalar> w_c_B = Vec3<Scalar>::Zero();   ///< rate command [rad/s] (lee: R^T R_c Omega_c)
-  RateOutput<Scalar> rate;                     ///< S, E_S, torque command ([P]'s laws); tau_B for every law
-  bool rate_integral_limited = false;          ///< px4's rate integral at its bound on an axis ([P]'s are unbounded)
-  Wrench<Scalar> command;                      ///< thrust and torque commanded (before rotor limits)
-  MixerOutput<Scalar> mixer;                   ///< rotor speeds to apply, what they achieve, saturation
-  bool position_ran = false;                   ///< the position loop ran at this step
-  bool attitude_ran = false;                   ///< the attitude loop ran at this step
+  Vec3<Scalar> d_hat_W = Vec3<Scalar>::Zero();          ///< bbi's disturbance estimate [m/s^2] (zero for the others)
+  Vec3<Scalar> w_c_B = Vec3<Scalar>::Zero();            ///< rate command [rad/s] (lee: R^T R_c Omega_c)
+  RateOutput<Scalar> rate;                              ///< S, E_S, torque command ([P]'s laws); tau_B for every law
+  bool rate_integral_limited = false;  ///< px4's rate integral at its bound on an axis ([P]'s are unbounded)
+  Wrench<Scalar> command;              ///< thrust and torque commanded (before rotor limits)
+  MixerOutput<Scalar> mixer;           ///< rotor speeds to apply, what they achieve, saturation
+  bool position_ran = false;           ///< the position loop ran at this step
+  bool attitude_ran = false;           ///< the attitude loop ran at this step
 };
 
 namespace detail {
@@ -127,8 +127,7 @@ class Cascade : private detail::LoopRates<PerLoop, typename Outer::Scalar, typen
 
   Cascade() noexcept { set_params(Params{}); }
   /// From every law's parameters (ControllerParams): this pair's part, and its LoopDivisors if PerLoop.
-  template <class All, class = decltype(std::declval<const All&>().loops)>
-  explicit Cascade(const All& all) noexcept {
+  template <class All, class = decltype(std::declval<const All&>().loops)> explicit Cascade(const All& all) noexcept {
     set_params(all);
   }
 

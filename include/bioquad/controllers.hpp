@@ -32,16 +32,16 @@ enum class AttitudeLaw {
 /// to study mismatch). Each law reads its own tables only (its params_of()).
 template <typename Scalar> struct ControllerParams {
   VehicleParams<Scalar> model;
-  PositionParams<Scalar> position;                      ///< cb, bb, and bbi's backstepping part
-  AngleParams<Scalar> angle;                            ///< [P]'s attitude path
-  RateParams<Scalar> rate;                              ///< [P]'s rate laws
-  BioIntegralParams<Scalar> bio_integral;               ///< bbi's disturbance integral (C15)
-  GeometricPositionParams<Scalar> geometric_position;   ///< lee
-  GeometricAttitudeParams<Scalar> geometric_attitude;   ///< lee
-  Px4PositionParams<Scalar> px4_position;               ///< px4
-  Px4AttitudeParams<Scalar> px4_attitude;               ///< px4
-  Px4RateParams<Scalar> px4_rate;                       ///< px4
-  IndiParams<Scalar> indi;                              ///< *-indi
+  PositionParams<Scalar> position;                     ///< cb, bb, and bbi's backstepping part
+  AngleParams<Scalar> angle;                           ///< [P]'s attitude path
+  RateParams<Scalar> rate;                             ///< [P]'s rate laws
+  BioIntegralParams<Scalar> bio_integral;              ///< bbi's disturbance integral (C15)
+  GeometricPositionParams<Scalar> geometric_position;  ///< lee
+  GeometricAttitudeParams<Scalar> geometric_attitude;  ///< lee
+  Px4PositionParams<Scalar> px4_position;              ///< px4
+  Px4AttitudeParams<Scalar> px4_attitude;              ///< px4
+  Px4RateParams<Scalar> px4_rate;                      ///< px4
+  IndiParams<Scalar> indi;                             ///< *-indi
   LoopDivisors loops;
 };
 
@@ -63,8 +63,7 @@ struct PairName {
   char text[16] = {};
 };
 constexpr bool same_text(const char* a, const char* b) noexcept {
-  for (; *a != '\0' && *a == *b; ++a, ++b) {
-  }
+  for (; *a != '\0' && *a == *b; ++a, ++b) {}
   return *a == *b;
 }
 constexpr PairName pair_name(const char* outer, const char* attitude) noexcept {
@@ -84,21 +83,28 @@ template <class Outer, class Attitude, AttitudeLaw Kind> struct Pair {
   static constexpr ControllerKind kind{Outer::position_law, Attitude::rate_law, Kind};
   static constexpr detail::PairName name = detail::pair_name(Outer::name, Attitude::name);
 };
-template <class... Pairs> struct PairList {
-  static constexpr std::size_t size = sizeof...(Pairs);
-};
+template <class... Pairs> struct PairList { static constexpr std::size_t size = sizeof...(Pairs); };
 
 /// THE LIST OF PAIRS. Its order is the order of controller_kinds (and of --list, campaigns, replays).
-template <typename S> using ControllerPairs = PairList<
-    Pair<Backstepping<S, PositionLaw::conventional_backstepping>, SlidingMode<S, RateLaw::sliding_mode_sign>, AttitudeLaw::euler_angle_loop>,
-    Pair<Backstepping<S, PositionLaw::conventional_backstepping>, SlidingMode<S, RateLaw::sliding_mode_saturation>, AttitudeLaw::euler_angle_loop>,
-    Pair<Backstepping<S, PositionLaw::conventional_backstepping>, SlidingMode<S, RateLaw::bio_sliding_mode>, AttitudeLaw::euler_angle_loop>,
-    Pair<Backstepping<S, PositionLaw::bio_backstepping>, SlidingMode<S, RateLaw::sliding_mode_sign>, AttitudeLaw::euler_angle_loop>,
-    Pair<Backstepping<S, PositionLaw::bio_backstepping>, SlidingMode<S, RateLaw::sliding_mode_saturation>, AttitudeLaw::euler_angle_loop>,
-    Pair<Backstepping<S, PositionLaw::bio_backstepping>, SlidingMode<S, RateLaw::bio_sliding_mode>, AttitudeLaw::euler_angle_loop>,
+template <typename S>
+using ControllerPairs = PairList<
+    Pair<Backstepping<S, PositionLaw::conventional_backstepping>, SlidingMode<S, RateLaw::sliding_mode_sign>,
+         AttitudeLaw::euler_angle_loop>,
+    Pair<Backstepping<S, PositionLaw::conventional_backstepping>, SlidingMode<S, RateLaw::sliding_mode_saturation>,
+         AttitudeLaw::euler_angle_loop>,
+    Pair<Backstepping<S, PositionLaw::conventional_backstepping>, SlidingMode<S, RateLaw::bio_sliding_mode>,
+         AttitudeLaw::euler_angle_loop>,
+    Pair<Backstepping<S, PositionLaw::bio_backstepping>, SlidingMode<S, RateLaw::sliding_mode_sign>,
+         AttitudeLaw::euler_angle_loop>,
+    Pair<Backstepping<S, PositionLaw::bio_backstepping>, SlidingMode<S, RateLaw::sliding_mode_saturation>,
+         AttitudeLaw::euler_angle_loop>,
+    Pair<Backstepping<S, PositionLaw::bio_backstepping>, SlidingMode<S, RateLaw::bio_sliding_mode>,
+         AttitudeLaw::euler_angle_loop>,
     // firmware-rate variant of BSMC (DEVIATION, docs/paper-notes.md C14): smooth at 500 Hz and 1 kHz
-    Pair<Backstepping<S, PositionLaw::conventional_backstepping>, SlidingMode<S, RateLaw::bio_sliding_mode_firmware>, AttitudeLaw::euler_angle_loop>,
-    Pair<Backstepping<S, PositionLaw::bio_backstepping>, SlidingMode<S, RateLaw::bio_sliding_mode_firmware>, AttitudeLaw::euler_angle_loop>,
+    Pair<Backstepping<S, PositionLaw::conventional_backstepping>, SlidingMode<S, RateLaw::bio_sliding_mode_firmware>,
+         AttitudeLaw::euler_angle_loop>,
+    Pair<Backstepping<S, PositionLaw::bio_backstepping>, SlidingMode<S, RateLaw::bio_sliding_mode_firmware>,
+         AttitudeLaw::euler_angle_loop>,
     // controllers that fly today (docs/controllers.md)
     Pair<GeometricPosition<S>, GeometricAttitude<S>, AttitudeLaw::geometric>,
     Pair<Px4Position<S>, Px4Attitude<S>, AttitudeLaw::px4>,
@@ -114,8 +120,7 @@ template <typename S> using ControllerPairs = PairList<
     Pair<Backstepping<S, PositionLaw::bio_backstepping>, GeometricAttitude<S>, AttitudeLaw::geometric>,
     // incremental nonlinear dynamic inversion of the rate loop (Smeur et al. 2016, paper-notes C20), with the
     // outer loops that need no command-rate feed-forward (it has none, as the PX4 attitude P)
-    Pair<GeometricPosition<S>, Indi<S>, AttitudeLaw::indi>,
-    Pair<Px4Position<S>, Indi<S>, AttitudeLaw::indi>>;
+    Pair<GeometricPosition<S>, Indi<S>, AttitudeLaw::indi>, Pair<Px4Position<S>, Indi<S>, AttitudeLaw::indi>>;
 
 /// Every pair with its stable name, generated from the list.
 struct NamedControllerKind {
@@ -236,7 +241,9 @@ template <typename Scalar> class Controller {
   const Variant& cascade() const noexcept { return cascade_; }
 
  private:
-  template <class F> decltype(auto) visit(F&& f) noexcept { return detail::visit_cascade(cascade_, static_cast<F&&>(f)); }
+  template <class F> decltype(auto) visit(F&& f) noexcept {
+    return detail::visit_cascade(cascade_, static_cast<F&&>(f));
+  }
   template <class F> decltype(auto) visit(F&& f) const noexcept {
     return detail::visit_cascade(cascade_, static_cast<F&&>(f));
   }

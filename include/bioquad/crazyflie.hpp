@@ -5,9 +5,9 @@
 ///
 /// Sources:
 ///  [CF]  Bitcraze, crazyflie-firmware, commit 2a18fc299d7b48cf094d26c38a79f33dec64b5d7,
-///        src/platform/interface/platform_defaults_cf2.h (and the headers named below): the defaults its own controllers and power
-///        distribution fly with on a Crazyflie 2.x with the 2.1+ propellers (Kconfig's default platform
-///        setup, CONFIG_CRAZYFLIE_21_PLUS, with battery thrust compensation on).
+///        src/platform/interface/platform_defaults_cf2.h (and the headers named below): the defaults its own
+///        controllers and power distribution fly with on a Crazyflie 2.x with the 2.1+ propellers (Kconfig's default
+///        platform setup, CONFIG_CRAZYFLIE_21_PLUS, with battery thrust compensation on).
 ///  [JF]  J. Förster, "System Identification of the Crazyflie 2.0 Nano Quadrocopter", Bachelor thesis,
 ///        Institute for Dynamic Systems and Control, ETH Zurich, 2015: moments of inertia (also in [CF]'s
 ///        controller_lee.c, which cites it) and the linear drag matrix.
@@ -29,16 +29,16 @@ namespace bioquad {
 
 /// The identified values, in the units of the source (SI), each once.
 struct CrazyflieFacts {
-  static constexpr double mass_kg = 0.029;                      ///< [CF] CF_MASS [kg]
-  static constexpr double arm_length_m = 0.046;                 ///< [CF] ARM_LENGTH, centre to rotor axis [m]
-  static constexpr double inertia_xx_kgm2 = 16.571710e-6;       ///< [JF] I_xx [kg m^2]
-  static constexpr double inertia_yy_kgm2 = 16.655602e-6;       ///< [JF] I_yy [kg m^2]
-  static constexpr double inertia_zz_kgm2 = 29.261652e-6;       ///< [JF] I_zz [kg m^2]
-  static constexpr double thrust_max_N = 0.12;                  ///< [CF] THRUST_MAX, per motor [N]
+  static constexpr double mass_kg = 0.029;                 ///< [CF] CF_MASS [kg]
+  static constexpr double arm_length_m = 0.046;            ///< [CF] ARM_LENGTH, centre to rotor axis [m]
+  static constexpr double inertia_xx_kgm2 = 16.571710e-6;  ///< [JF] I_xx [kg m^2]
+  static constexpr double inertia_yy_kgm2 = 16.655602e-6;  ///< [JF] I_yy [kg m^2]
+  static constexpr double inertia_zz_kgm2 = 29.261652e-6;  ///< [JF] I_zz [kg m^2]
+  static constexpr double thrust_max_N = 0.12;             ///< [CF] THRUST_MAX, per motor [N]
   /// [CF] THRUST_MIN, per motor [N]: the firmware's motor driver stops a motor commanded below it.
   static constexpr double thrust_min_N = 0.012817578393224994;
   static constexpr double thrust_to_torque_m = 0.0069928948992470565;  ///< [CF] THRUST2TORQUE [m]
-  static constexpr double thrust_constant_Ns2 = 1.28192e-8;     ///< [RS] motor_constant [N s^2/rad^2]
+  static constexpr double thrust_constant_Ns2 = 1.28192e-8;            ///< [RS] motor_constant [N s^2/rad^2]
   /// [RS] time_constant_up [s] (time_constant_down is 0.025 s: bioquad's lag is one first-order constant,
   /// docs/crazyflie.md says which one and why).
   static constexpr double motor_time_constant_s = 0.0125;

@@ -205,7 +205,7 @@ inline SinCos<float> sincos(float x) noexcept {
     return {kernel_sinf(x), kernel_cosf(x)};
   }
   if (!(ax <= fmedium_limit)) return {std::sin(x), std::cos(x)};  // large, Inf or NaN
-  const float fn = (x * finvpio2 + 0x1.8p23f) - 0x1.8p23f;  // rint for |x 2/pi| < 2^22
+  const float fn = (x * finvpio2 + 0x1.8p23f) - 0x1.8p23f;        // rint for |x 2/pi| < 2^22
   const float r = (((x - fn * fP1) - fn * fP2) - fn * fP3) - fn * fP4;
   return by_quadrant(static_cast<int>(fn), kernel_sinf(r), kernel_cosf(r));
 }
@@ -282,7 +282,7 @@ template <typename Scalar> Scalar atan2(Scalar y, Scalar x) noexcept {
   } else if (ax <= A::tan_pi_8 * ay) {
     k = 2;
     u = -ax / ay;
-  } else {  // also NaN in x or y, which propagates through u
+  } else {                      // also NaN in x or y, which propagates through u
     if (ax > A::scale_above) {  // ax and ay are within a factor 2.5 here: scaling both keeps u exact
       ax *= Scalar(0.25);
       ay *= Scalar(0.25);
@@ -311,9 +311,8 @@ template <typename Scalar> constexpr Scalar phi1_series_limit() noexcept { retur
 template <typename Scalar> constexpr Scalar phi1_series(Scalar z) noexcept {
   constexpr Scalar c1 = Scalar(1) / Scalar(2), c2 = Scalar(1) / Scalar(6), c3 = Scalar(1) / Scalar(24),
                    c4 = Scalar(1) / Scalar(120), c5 = Scalar(1) / Scalar(720), c6 = Scalar(1) / Scalar(5040),
-                   c7 = Scalar(1) / Scalar(40320), c8 = Scalar(1) / Scalar(362880),
-                   c9 = Scalar(1) / Scalar(3628800), c10 = Scalar(1) / Scalar(39916800),
-                   c11 = Scalar(1) / Scalar(479001600);
+                   c7 = Scalar(1) / Scalar(40320), c8 = Scalar(1) / Scalar(362880), c9 = Scalar(1) / Scalar(3628800),
+                   c10 = Scalar(1) / Scalar(39916800), c11 = Scalar(1) / Scalar(479001600);
   const Scalar az = fabs(z);
   if constexpr (sizeof(Scalar) <= 4) {
     if (az <= Scalar(1) / Scalar(1024)) return Scalar(1) + z * (c1 + z * c2);
@@ -323,7 +322,9 @@ template <typename Scalar> constexpr Scalar phi1_series(Scalar z) noexcept {
     if (az <= Scalar(1) / Scalar(1024)) return Scalar(1) + z * (c1 + z * (c2 + z * (c3 + z * c4)));
     if (az <= Scalar(1) / Scalar(64)) return Scalar(1) + z * (c1 + z * (c2 + z * (c3 + z * (c4 + z * (c5 + z * c6)))));
     return Scalar(1) +
-           z * (c1 + z * (c2 + z * (c3 + z * (c4 + z * (c5 + z * (c6 + z * (c7 + z * (c8 + z * (c9 + z * (c10 + z * c11))))))))));
+           z * (c1 +
+                z * (c2 +
+                     z * (c3 + z * (c4 + z * (c5 + z * (c6 + z * (c7 + z * (c8 + z * (c9 + z * (c10 + z * c11))))))))));
   }
 }
 
@@ -410,7 +411,8 @@ template <typename Scalar> Scalar sqrt(Scalar x) noexcept {
 /// use_own<Scalar>, the C library's otherwise. Call sites whose formula changes with the choice (tan theta as
 /// sin/cos, the helix's one sincos, the tilt map's cos theta_c, the shunting factor's series) test it too.
 template <typename Scalar>
-inline constexpr bool use_own = std::is_same_v<Scalar, float> || (std::is_same_v<Scalar, double> && BIOQUAD_ELEMENTARY_DOUBLE);
+inline constexpr bool use_own = std::is_same_v<Scalar, float> ||
+                                (std::is_same_v<Scalar, double> && BIOQUAD_ELEMENTARY_DOUBLE);
 
 namespace chosen {
 template <typename Scalar> SinCos<Scalar> sincos(Scalar x) noexcept {

@@ -56,19 +56,19 @@ template <typename Scalar> struct AttitudeFilterParams {
   /// longer points along gravity. DEVIATION from Mahony et al. 2008 (docs/paper-notes.md, C17): a guard
   /// against using it as a gravity reference then.
   Scalar accel_gate = Scalar(0.2);
-  Scalar heading_gain = Scalar(0.2);          ///< fraction of the heading error removed per heading sample, [0, 1]
+  Scalar heading_gain = Scalar(0.2);  ///< fraction of the heading error removed per heading sample, [0, 1]
   /// Gyro-bias change per radian of heading error per heading sample [rad/s / rad]: the yaw bias is not
   /// observable from gravity alone; 0 = leave it unestimated.
   Scalar heading_bias_gain = Scalar(0.05);
   /// |b| per axis is kept below this [rad/s]. DEVIATION from Mahony et al. 2008 (docs/paper-notes.md, C17):
   /// a bound on the bias estimate, so a long unobservable stretch cannot wind it up.
   Scalar gyro_bias_limit_radps = Scalar(0.2);
-  Scalar gravity_mps2 = Scalar(9.81);         ///< g [m/s^2]
+  Scalar gravity_mps2 = Scalar(9.81);  ///< g [m/s^2]
 };
 
 template <typename Scalar> struct AttitudeFilterState {
   Eigen::Quaternion<Scalar> q_WB = Eigen::Quaternion<Scalar>::Identity();  ///< estimated attitude
-  Vec3<Scalar> gyro_bias_B = Vec3<Scalar>::Zero();                          ///< estimated gyro bias b [rad/s]
+  Vec3<Scalar> gyro_bias_B = Vec3<Scalar>::Zero();                         ///< estimated gyro bias b [rad/s]
   Vec3<Scalar> w_B = Vec3<Scalar>::Zero();  ///< bias-corrected body rate of the last step [rad/s]
 };
 
@@ -108,7 +108,8 @@ StepResult attitude_filter_step(const AttitudeFilterParams<Scalar>& prm, Attitud
   const Vec3<Scalar> w = w_B + prm.k_p_per_s * w_mes;
   const Scalar angle = w.norm() * dt_s;
   Eigen::Quaternion<Scalar> dq = Eigen::Quaternion<Scalar>::Identity();
-  if (angle > Constants<Scalar>::epsilon()) dq = Eigen::Quaternion<Scalar>(Eigen::AngleAxis<Scalar>(angle, w.normalized()));
+  if (angle > Constants<Scalar>::epsilon())
+    dq = Eigen::Quaternion<Scalar>(Eigen::AngleAxis<Scalar>(angle, w.normalized()));
   AttitudeFilterState<Scalar> next = st;
   next.q_WB = (st.q_WB * dq).normalized();
   // Mahony et al. 2008: db/dt = -k_I w_mes
@@ -261,8 +262,7 @@ template <typename Scalar, int History>
 StepResult translation_filter_correct(const TranslationFilterParams<Scalar>& prm,
                                       TranslationFilterState<Scalar, History>& st,
                                       const PositionSample<Scalar>& z) noexcept {
-  if (!all_finite(z.p_W) || (z.has_velocity && !all_finite(z.v_W)) || !std::isfinite(z.age_s) ||
-      z.age_s < Scalar(0))
+  if (!all_finite(z.p_W) || (z.has_velocity && !all_finite(z.v_W)) || !std::isfinite(z.age_s) || z.age_s < Scalar(0))
     return StepResult::invalid_input;
   TranslationFilterState<Scalar, History> next = st;
   detail::fuse_axiswise(next, 0, z.p_W, prm.position_noise_m * prm.position_noise_m, z.age_s);
@@ -328,8 +328,8 @@ template <typename Scalar, int History = 32> class StateEstimator {
       attitude_.q_WB =
           (Eigen::Quaternion<Scalar>(Eigen::AngleAxis<Scalar>(angle, turn_W / angle)) * attitude_.q_WB).normalized();
       const Scalar lim = params_.attitude.gyro_bias_limit_radps;
-      attitude_.gyro_bias_B = (attitude_.gyro_bias_B - params_.tilt_bias_gain_per_s *
-                                                           (attitude_.q_WB.toRotationMatrix().transpose() * turn_W))
+      attitude_.gyro_bias_B = (attitude_.gyro_bias_B -
+                               params_.tilt_bias_gain_per_s * (attitude_.q_WB.toRotationMatrix().transpose() * turn_W))
                                   .cwiseMin(lim)
                                   .cwiseMax(-lim);
     }

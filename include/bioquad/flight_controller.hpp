@@ -90,8 +90,8 @@ template <typename Scalar> typename FlightC<Scalar>::Output to_c(const FlightOut
 }
 
 /// The flight output of any output that has the mixer's rotor speeds and the commanded wrench (a cascade's).
-template <typename Output> auto flight_output(const Output& o) noexcept
-    -> FlightOutput<typename decltype(o.mixer.rotor_speed_radps)::Scalar> {
+template <typename Output>
+auto flight_output(const Output& o) noexcept -> FlightOutput<typename decltype(o.mixer.rotor_speed_radps)::Scalar> {
   return {o.mixer.rotor_speed_radps, o.command};
 }
 
@@ -99,8 +99,8 @@ namespace detail {
 template <typename Scalar, typename C> struct FlightAdapter {
   using Io = FlightC<Scalar>;
   static void reset(void* self) noexcept { static_cast<C*>(self)->reset(); }
-  static bq_step_result step(void* self, const typename Io::Reference* reference,
-                             const typename Io::Measured* measured, Scalar dt_s, typename Io::Output* out) noexcept {
+  static bq_step_result step(void* self, const typename Io::Reference* reference, const typename Io::Measured* measured,
+                             Scalar dt_s, typename Io::Output* out) noexcept {
     if (reference == nullptr || measured == nullptr || out == nullptr) return BQ_STEP_INVALID_INPUT;
     C& c = *static_cast<C*>(self);
     const StepResult r = c.update(from_c<Scalar>(*reference), from_c<Scalar>(*measured), dt_s);

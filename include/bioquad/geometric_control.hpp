@@ -41,9 +41,9 @@ template <typename Scalar> struct GeometricPositionOutput {
 /// and the attitude command are geometric_attitude_step()'s. Rejects a bad dt or a non-finite input.
 template <typename Scalar>
 StepResult geometric_position_step(const GeometricPositionParams<Scalar>& prm, const VehicleParams<Scalar>& model,
-                                   const NoDeduce<Vec3<Scalar>>& p_d_W, const NoDeduce<Vec3<Scalar>>& v_d_W, const NoDeduce<Vec3<Scalar>>& a_d_W,
-                                   const NoDeduce<Vec3<Scalar>>& p_W, const NoDeduce<Vec3<Scalar>>& v_W,
-                                   GeometricPositionOutput<Scalar>& out) noexcept {
+                                   const NoDeduce<Vec3<Scalar>>& p_d_W, const NoDeduce<Vec3<Scalar>>& v_d_W,
+                                   const NoDeduce<Vec3<Scalar>>& a_d_W, const NoDeduce<Vec3<Scalar>>& p_W,
+                                   const NoDeduce<Vec3<Scalar>>& v_W, GeometricPositionOutput<Scalar>& out) noexcept {
   if (!all_finite(p_d_W) || !all_finite(v_d_W) || !all_finite(a_d_W) || !all_finite(p_W) || !all_finite(v_W))
     return StepResult::invalid_input;
   GeometricPositionOutput<Scalar> o;
@@ -122,8 +122,8 @@ template <typename Scalar>
 StepResult geometric_attitude_step(const GeometricAttitudeParams<Scalar>& prm, const VehicleParams<Scalar>& model,
                                    GeometricAttitudeState<Scalar>& st, const NoDeduce<Mat3<Scalar>>& R_c,
                                    const NoDeduce<Vec3<Scalar>>& f_W, const NoDeduce<Mat3<Scalar>>& R_WB,
-                                   const NoDeduce<Vec3<Scalar>>& w_B, bool new_command, NoDeduce<Scalar> command_period_s,
-                                   GeometricAttitudeOutput<Scalar>& out) noexcept {
+                                   const NoDeduce<Vec3<Scalar>>& w_B, bool new_command,
+                                   NoDeduce<Scalar> command_period_s, GeometricAttitudeOutput<Scalar>& out) noexcept {
   if (!valid_dt(command_period_s)) return StepResult::invalid_dt;
   if (!all_finite(R_c) || !all_finite(f_W) || !all_finite(R_WB) || !all_finite(w_B)) return StepResult::invalid_input;
   GeometricAttitudeState<Scalar> next = st;
@@ -151,15 +151,16 @@ StepResult geometric_attitude_step(const GeometricAttitudeParams<Scalar>& prm, c
       }
     } else {
       next.dw_c = prm.command_accel_feedforward && st.primed >= 2 ? ((w_c - st.w_c) / command_period_s).eval()
-                                                                   : Vec3<Scalar>::Zero().eval();
+                                                                  : Vec3<Scalar>::Zero().eval();
       next.w_c = w_c;
     }
     next.R_c_prev = R_c;
     next.primed = st.primed < 2 ? st.primed + 1 : 2;
   }
   // DEVIATION (see GeometricAttitudeParams): the filter's ramp lag 2 dOmega_c / w_f put back into Omega_c
-  o.w_c_B = prm.command_filter_radps > Scalar(0) ? (next.w_c + next.dw_c * (Scalar(2) / prm.command_filter_radps)).eval()
-                                                 : next.w_c;
+  o.w_c_B = prm.command_filter_radps > Scalar(0)
+                ? (next.w_c + next.dw_c * (Scalar(2) / prm.command_filter_radps)).eval()
+                : next.w_c;
   o.dw_c_B = prm.command_accel_feedforward ? next.dw_c : Vec3<Scalar>::Zero();
   // [L] Eq. (15), z up
   o.thrust_N = model.mass_kg * f_W.dot(R_WB.col(2));

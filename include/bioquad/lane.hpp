@@ -140,13 +140,18 @@ Eigen::Matrix<Lane<T, N>, R, C> select(LaneMask<T, N> m, const Eigen::Matrix<Lan
     for (int i = 0; i < R; ++i) r(i, j) = select(m, a(i, j), b(i, j));
   return r;
 }
-template <typename T, int N, typename Dst, typename Src> void assign_if(LaneMask<T, N> m, Dst& dst, const Src& value) noexcept {
+template <typename T, int N, typename Dst, typename Src>
+void assign_if(LaneMask<T, N> m, Dst& dst, const Src& value) noexcept {
   dst = select(m, Dst(value), dst);
 }
 
 /// std::min and std::max's lane-wise values (b < a ? b : a; a < b ? b : a), as Eigen's cwiseMin/Max use them.
-template <typename T, int N> Lane<T, N> min(const Lane<T, N>& a, const Lane<T, N>& b) noexcept { return select(b < a, b, a); }
-template <typename T, int N> Lane<T, N> max(const Lane<T, N>& a, const Lane<T, N>& b) noexcept { return select(a < b, b, a); }
+template <typename T, int N> Lane<T, N> min(const Lane<T, N>& a, const Lane<T, N>& b) noexcept {
+  return select(b < a, b, a);
+}
+template <typename T, int N> Lane<T, N> max(const Lane<T, N>& a, const Lane<T, N>& b) noexcept {
+  return select(a < b, b, a);
+}
 template <typename T, int N> Lane<T, N> clamp(Lane<T, N> x, Lane<T, N> lo, Lane<T, N> hi) noexcept {
   return select(x > hi, hi, select(x < lo, lo, x));
 }
@@ -253,8 +258,12 @@ template <typename T, int N> SinCos<Lane<T, N>> sincos(Lane<T, N> x) noexcept {
 /// The library's call sites take sin and cos together through elementary::sincos, whose fallback for a type
 /// that is not float or double is detail::libm_sincos (two calls): for the lanes of one register, one.
 namespace elementary::detail {
-template <> inline SinCos<Lane<double, 4>> libm_sincos<Lane<double, 4>>(Lane<double, 4> x) noexcept { return bioquad::sincos(x); }
-template <> inline SinCos<Lane<float, 8>> libm_sincos<Lane<float, 8>>(Lane<float, 8> x) noexcept { return bioquad::sincos(x); }
+template <> inline SinCos<Lane<double, 4>> libm_sincos<Lane<double, 4>>(Lane<double, 4> x) noexcept {
+  return bioquad::sincos(x);
+}
+template <> inline SinCos<Lane<float, 8>> libm_sincos<Lane<float, 8>>(Lane<float, 8> x) noexcept {
+  return bioquad::sincos(x);
+}
 }  // namespace elementary::detail
 
 template <typename T, int N> Lane<T, N> sin(Lane<T, N> x) noexcept { return sincos(x).sin; }
@@ -281,10 +290,12 @@ template <typename T, int N> Lane<T, N> atan2(Lane<T, N> y, Lane<T, N> x) noexce
     const L s1 = z * (L(3.33333333333329318027e-01) +
                       w * (L(1.42857142725034663711e-01) +
                            w * (L(9.09088713343650656196e-02) +
-                                w * (L(6.66107313738753120669e-02) + w * (L(4.97687799461593236017e-02) + w * L(1.62858201153657823623e-02))))));
+                                w * (L(6.66107313738753120669e-02) +
+                                     w * (L(4.97687799461593236017e-02) + w * L(1.62858201153657823623e-02))))));
     const L s2 = w * (L(-1.99999999998764832476e-01) +
                       w * (L(-1.11111104054623557880e-01) +
-                           w * (L(-7.69187620504482999495e-02) + w * (L(-5.83357013379057348645e-02) + w * L(-3.65315727442169155270e-02)))));
+                           w * (L(-7.69187620504482999495e-02) +
+                                w * (L(-5.83357013379057348645e-02) + w * L(-3.65315727442169155270e-02)))));
     poly = u - u * (s1 + s2);
     pio4_hi = L(7.8539816339744827900e-01);
     pio4_lo = L(3.0616169978683830179e-17);
@@ -347,7 +358,14 @@ template <typename T, int N> Lane<T, N> relaxation_factor(Lane<T, N> x, Lane<T, 
               c10 = T(1) / T(39916800), c11 = T(1) / T(479001600);
   L series;
   if constexpr (std::is_same_v<T, double>) {
-    series = L(1) + z * (L(c1) + z * (L(c2) + z * (L(c3) + z * (L(c4) + z * (L(c5) + z * (L(c6) + z * (L(c7) + z * (L(c8) + z * (L(c9) + z * (L(c10) + z * L(c11)))))))))));
+    series =
+        L(1) +
+        z * (L(c1) +
+             z * (L(c2) +
+                  z * (L(c3) +
+                       z * (L(c4) +
+                            z * (L(c5) +
+                                 z * (L(c6) + z * (L(c7) + z * (L(c8) + z * (L(c9) + z * (L(c10) + z * L(c11)))))))))));
   } else {
     series = L(1) + z * (L(c1) + z * (L(c2) + z * (L(c3) + z * (L(c4) + z * (L(c5) + z * L(c6))))));
   }

@@ -173,7 +173,8 @@ struct GetLane {
 }  // namespace detail
 
 /// Lane i of a struct of lanes set to a drone's struct (or read into it).
-template <template <class> class S, class T, int N> void set_lane(S<Lane<T, N>>& lanes, int i, const S<T>& drone) noexcept {
+template <template <class> class S, class T, int N>
+void set_lane(S<Lane<T, N>>& lanes, int i, const S<T>& drone) noexcept {
   detail::fields(lanes, const_cast<S<T>&>(drone), detail::SetLane{i});  // SetLane only reads the drone's
 }
 template <template <class> class S, class T, int N> S<T> get_lane(const S<Lane<T, N>>& lanes, int i) noexcept {

@@ -59,9 +59,9 @@ template <typename Scalar> struct Measured {
 /// SO(3) the specific thrust vector and the attitude command built from it.
 template <typename Scalar> struct OuterOutput {
   PositionOutput<Scalar> position;
-  Vec3<Scalar> f_W = Vec3<Scalar>::Zero();       ///< specific thrust vector [m/s^2]
-  Mat3<Scalar> R_c = Mat3<Scalar>::Identity();   ///< attitude command R_WB_c
-  Vec3<Scalar> d_hat_W = Vec3<Scalar>::Zero();   ///< disturbance estimate (bbi) [m/s^2]
+  Vec3<Scalar> f_W = Vec3<Scalar>::Zero();      ///< specific thrust vector [m/s^2]
+  Mat3<Scalar> R_c = Mat3<Scalar>::Identity();  ///< attitude command R_WB_c
+  Vec3<Scalar> d_hat_W = Vec3<Scalar>::Zero();  ///< disturbance estimate (bbi) [m/s^2]
 };
 
 /// What an attitude law is given at each control step.
@@ -69,10 +69,10 @@ template <typename Scalar> struct AttitudeInput {
   const OuterOutput<Scalar>& outer;  ///< the outer loop's output (new or held)
   const Measured<Scalar>& measured;
   LoopDivisors loops;
-  bool position_ran;   ///< the outer loop ran at this step
-  bool attitude_ran;   ///< the attitude loop runs at this step
-  bool fresh;          ///< a new outer command since the attitude loop last ran
-  Scalar dt_s;         ///< the control period [s]
+  bool position_ran;  ///< the outer loop ran at this step
+  bool attitude_ran;  ///< the attitude loop runs at this step
+  bool fresh;         ///< a new outer command since the attitude loop last ran
+  Scalar dt_s;        ///< the control period [s]
 };
 
 /// What an attitude law gives.

@@ -18,7 +18,7 @@ template <typename Scalar> struct Wrench {
 /// What mix() needs of a vehicle, derived once from VehicleParams (TinyMPC-style cache): the allocation
 /// matrix of Eq. (4), its inverse and the squared speed limits. mix() does the mixing.
 template <typename Scalar> struct RotorAllocation {
-  Mat4<Scalar> allocation;          ///< [T, tau_x, tau_y, tau_z] = allocation * [w1^2 .. w4^2]
+  Mat4<Scalar> allocation;  ///< [T, tau_x, tau_y, tau_z] = allocation * [w1^2 .. w4^2]
   Mat4<Scalar> allocation_inverse;
   Scalar speed_sq_min = Scalar(0);  ///< [rad^2/s^2]
   Scalar speed_sq_max = Scalar(0);
@@ -30,9 +30,9 @@ template <typename Scalar> struct RotorAllocation {
     RotorAllocation m;
     const Scalar b = v.thrust_coeff, lb = v.arm_m * v.thrust_coeff, k = v.drag_coeff;
     // [P] Eq. (4)
-    m.allocation << b, b, b, b,   //
-        lb, -lb, -lb, lb,         //
-        lb, lb, -lb, -lb,         //
+    m.allocation << b, b, b, b,  //
+        lb, -lb, -lb, lb,        //
+        lb, lb, -lb, -lb,        //
         k, -k, k, -k;
     // The rows are orthogonal: the inverse is the transpose scaled row by row (no general inversion).
     const Vec4<Scalar> row_sq(Scalar(4) * b * b, Scalar(4) * lb * lb, Scalar(4) * lb * lb, Scalar(4) * k * k);
@@ -52,9 +52,9 @@ template <typename Scalar> struct RotorAllocation {
 /// Which parts of a command the saturation policy had to give up.
 /// Flag: bool, or per drone a mask of lanes (lane.hpp).
 template <typename Flag> struct MixerSaturationOf {
-  Flag yaw = false;          ///< yaw torque reduced
-  Flag thrust = false;       ///< collective thrust moved
-  Flag roll_pitch = false;   ///< roll and pitch torques scaled down together
+  Flag yaw = false;         ///< yaw torque reduced
+  Flag thrust = false;      ///< collective thrust moved
+  Flag roll_pitch = false;  ///< roll and pitch torques scaled down together
   Flag any() const noexcept { return yaw || thrust || roll_pitch; }
 };
 using MixerSaturation = MixerSaturationOf<bool>;
@@ -160,7 +160,8 @@ MixerOutput<Scalar> mix(const RotorAllocation<Scalar>& m, const Wrench<Scalar>& 
   }
   out.saturation.thrust = collective != commanded;
   out.saturation.yaw = k < Scalar(1);
-  const Vec4<Scalar> speed_sq = ((rp + k * yaw).array() + collective).matrix().cwiseMax(lo).cwiseMin(hi);  // clamp: rounding
+  const Vec4<Scalar> speed_sq =
+      ((rp + k * yaw).array() + collective).matrix().cwiseMax(lo).cwiseMin(hi);          // clamp: rounding
   for (int i = 0; i < 4; ++i) out.rotor_speed_radps[i] = elementary::sqrt(speed_sq[i]);  // inline, no errno path
   out.achieved = m.wrench(out.rotor_speed_radps);
   return out;

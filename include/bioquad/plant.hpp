@@ -30,7 +30,7 @@ template <typename Scalar> struct PlantState {
 /// Inputs held by the simulator over a control period (zero-order hold).
 template <typename Scalar> struct PlantInput {
   Vec4<Scalar> rotor_speed_radps = Vec4<Scalar>::Zero();  ///< w_1..w_4, [P] Eq. (4)
-  Vec3<Scalar> dv_W = Vec3<Scalar>::Zero();   ///< external disturbance force dv [N], [P] Eq. (1), Sec. 4.2
+  Vec3<Scalar> dv_W = Vec3<Scalar>::Zero();               ///< external disturbance force dv [N], [P] Eq. (1), Sec. 4.2
   Vec3<Scalar> F_d_W = Vec3<Scalar>::Zero();  ///< aerodynamic force F_d [N]; [P] gives none (paper-notes C2)
   Vec3<Scalar> M_d_B = Vec3<Scalar>::Zero();  ///< aerodynamic moment M_d [N m]; [P] gives none
 };

@@ -63,7 +63,7 @@ template <typename Scalar> struct PositionState {
 template <typename Scalar> struct AttitudeTarget {
   Vec3<Scalar> euler_c = Vec3<Scalar>::Zero();  ///< (phi_c, theta_c, psi_c) [rad]
   Scalar thrust_N = Scalar(0);                  ///< T_K [N]
-  Mask<Scalar> tilt_limited = false;  ///< per drone with lanes (lane.hpp)
+  Mask<Scalar> tilt_limited = false;            ///< per drone with lanes (lane.hpp)
 };
 
 template <typename Scalar> struct PositionOutput {
@@ -149,7 +149,8 @@ void small_angle_tilt(const PositionParams<Scalar>& prm, const VehicleParams<Sca
 /// rotated into the yaw frame (needed for psi != 0), and `exact` inverts the thrust direction without the
 /// small-angle approximation; both reduce to G_V^-1 for small angles and psi = 0.
 template <typename Scalar>
-AttitudeTarget<Scalar> acceleration_to_attitude(const PositionParams<Scalar>& prm, const PositionDerived<Scalar>& derived,
+AttitudeTarget<Scalar> acceleration_to_attitude(const PositionParams<Scalar>& prm,
+                                                const PositionDerived<Scalar>& derived,
                                                 const VehicleParams<Scalar>& model, const Vec3<Scalar>& a_c_W,
                                                 Scalar psi_c) noexcept {
   Vec3<Scalar> f = a_c_W + Vec3<Scalar>(0, 0, model.gravity_mps2);  // specific thrust the rotors must supply [m/s^2]
@@ -236,7 +237,8 @@ StepResult position_step(PositionLaw law, const PositionParams<Scalar>& prm, con
   if (!ref.finite() || !all_finite(p_W) || !all_finite(v_W)) return StepResult::invalid_input;
   PositionState<Scalar> next = st;
   Scalar residue;
-  const PositionOutput<Scalar> o = detail::position_update(law, prm, derived, model, st, next, ref, p_W, v_W, dt_s, residue);
+  const PositionOutput<Scalar> o =
+      detail::position_update(law, prm, derived, model, st, next, ref, p_W, v_W, dt_s, residue);
   if (!(residue == Scalar(0))) return StepResult::invalid_input;
   st = next;
   out = o;

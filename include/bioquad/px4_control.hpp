@@ -21,13 +21,15 @@ namespace bioquad {
 /// values are used as they are.
 template <typename Scalar> struct Px4PositionParams {
   Vec3<Scalar> k_p = Vec3<Scalar>(Scalar(0.95), Scalar(0.95), Scalar(1.0));  ///< [1/s]: MPC_XY_P, MPC_XY_P, MPC_Z_P
-  Vec3<Scalar> k_v_p = Vec3<Scalar>(Scalar(1.8), Scalar(1.8), Scalar(4.0));  ///< [1/s]: MPC_XY_VEL_P_ACC, MPC_Z_VEL_P_ACC
-  Vec3<Scalar> k_v_i = Vec3<Scalar>(Scalar(0.4), Scalar(0.4), Scalar(2.0));  ///< [1/s^2]: MPC_XY_VEL_I_ACC, MPC_Z_VEL_I_ACC
+  Vec3<Scalar> k_v_p =
+      Vec3<Scalar>(Scalar(1.8), Scalar(1.8), Scalar(4.0));  ///< [1/s]: MPC_XY_VEL_P_ACC, MPC_Z_VEL_P_ACC
+  Vec3<Scalar> k_v_i =
+      Vec3<Scalar>(Scalar(0.4), Scalar(0.4), Scalar(2.0));  ///< [1/s^2]: MPC_XY_VEL_I_ACC, MPC_Z_VEL_I_ACC
   Vec3<Scalar> k_v_d = Vec3<Scalar>(Scalar(0.2), Scalar(0.2), Scalar(0.0));  ///< [1]: MPC_XY_VEL_D_ACC, MPC_Z_VEL_D_ACC
-  Scalar velocity_derivative_cutoff_hz = Scalar(5);  ///< low-pass on dv/dt [Hz]: MPC_VELD_LP
-  Scalar max_speed_xy_mps = Scalar(12);              ///< |v_c| horizontal [m/s]: MPC_XY_VEL_MAX
-  Scalar max_climb_mps = Scalar(3);                  ///< [m/s]: MPC_Z_VEL_MAX_UP
-  Scalar max_descent_mps = Scalar(1.5);              ///< [m/s]: MPC_Z_VEL_MAX_DN
+  Scalar velocity_derivative_cutoff_hz = Scalar(5);                          ///< low-pass on dv/dt [Hz]: MPC_VELD_LP
+  Scalar max_speed_xy_mps = Scalar(12);                                      ///< |v_c| horizontal [m/s]: MPC_XY_VEL_MAX
+  Scalar max_climb_mps = Scalar(3);                                          ///< [m/s]: MPC_Z_VEL_MAX_UP
+  Scalar max_descent_mps = Scalar(1.5);                                      ///< [m/s]: MPC_Z_VEL_MAX_DN
   /// Tilt limit (MPC_TILTMAX_AIR = 45 deg) and least vertical specific thrust: MPC_THR_MIN = 0.12 of the
   /// full thrust, here 0.12 x 4 b w_max^2 / m = 3.79 m/s^2 on [P]'s vehicle.
   ThrustVectorLimits<Scalar> limits{Scalar(0.78539816339744831), Scalar(3.7893)};
@@ -57,8 +59,9 @@ template <typename Scalar> struct Px4PositionOutput {
 /// vertical integral is bounded by max_vertical_integral_mps2.
 template <typename Scalar>
 StepResult px4_position_step(const Px4PositionParams<Scalar>& prm, const VehicleParams<Scalar>& model,
-                             Px4PositionState<Scalar>& st, const NoDeduce<Vec3<Scalar>>& p_d_W, const NoDeduce<Vec3<Scalar>>& v_d_W,
-                             const NoDeduce<Vec3<Scalar>>& a_d_W, const NoDeduce<Vec3<Scalar>>& p_W, const NoDeduce<Vec3<Scalar>>& v_W,
+                             Px4PositionState<Scalar>& st, const NoDeduce<Vec3<Scalar>>& p_d_W,
+                             const NoDeduce<Vec3<Scalar>>& v_d_W, const NoDeduce<Vec3<Scalar>>& a_d_W,
+                             const NoDeduce<Vec3<Scalar>>& p_W, const NoDeduce<Vec3<Scalar>>& v_W,
                              NoDeduce<Scalar> dt_s, Px4PositionOutput<Scalar>& out) noexcept {
   if (!valid_dt(dt_s)) return StepResult::invalid_dt;
   if (!all_finite(p_d_W) || !all_finite(v_d_W) || !all_finite(a_d_W) || !all_finite(p_W) || !all_finite(v_W))
@@ -71,8 +74,9 @@ StepResult px4_position_step(const Px4PositionParams<Scalar>& prm, const Vehicle
     o.v_c_W.x() *= prm.max_speed_xy_mps / horiz;
     o.v_c_W.y() *= prm.max_speed_xy_mps / horiz;
   }
-  o.v_c_W.z() = o.v_c_W.z() > prm.max_climb_mps ? prm.max_climb_mps
-                                                : (o.v_c_W.z() < -prm.max_descent_mps ? -prm.max_descent_mps : o.v_c_W.z());
+  o.v_c_W.z() = o.v_c_W.z() > prm.max_climb_mps
+                    ? prm.max_climb_mps
+                    : (o.v_c_W.z() < -prm.max_descent_mps ? -prm.max_descent_mps : o.v_c_W.z());
   o.e_v_W = o.v_c_W - v_W;
   // derivative on the measurement, low-passed (exact first-order step with the input held)
   const Vec3<Scalar> dv = st.primed ? ((v_W - st.v_prev_W) / dt_s).eval() : Vec3<Scalar>::Zero();
@@ -87,8 +91,8 @@ StepResult px4_position_step(const Px4PositionParams<Scalar>& prm, const Vehicle
   const Vec3<Scalar> e_v_limited = o.e_v_W - (Scalar(2) * prm.k_v_p.cwiseInverse()).cwiseProduct(o.a_c_W - a_produced);
   next.velocity_integral += prm.k_v_i.cwiseProduct(e_v_limited) * dt_s;
   const Scalar lim = prm.max_vertical_integral_mps2;
-  next.velocity_integral.z() = next.velocity_integral.z() > lim ? lim
-                               : (next.velocity_integral.z() < -lim ? -lim : next.velocity_integral.z());
+  next.velocity_integral.z() =
+      next.velocity_integral.z() > lim ? lim : (next.velocity_integral.z() < -lim ? -lim : next.velocity_integral.z());
   o.integral_limited = std::abs(next.velocity_integral.z()) >= lim;
   if (!all_finite(o.thrust.f_W) || !all_finite(next.velocity_integral) || !all_finite(next.dv_filtered_W))
     return StepResult::invalid_input;
@@ -103,14 +107,14 @@ template <typename Scalar> struct Px4AttitudeParams {
   Vec3<Scalar> k_att = Vec3<Scalar>(Scalar(4.0), Scalar(4.0), Scalar(2.8));  ///< [1/s]: MC_ROLL_P, MC_PITCH_P, MC_YAW_P
   Scalar yaw_weight = Scalar(0.4);  ///< [1]: MC_YAW_WEIGHT, the share of the yaw error commanded at once
   /// Rate-command limits [rad/s]: MC_ROLLRATE_MAX, MC_PITCHRATE_MAX = 220 deg/s, MC_YAWRATE_MAX = 200 deg/s.
-  Vec3<Scalar> max_rate_radps = Vec3<Scalar>(Scalar(3.8397243543875251), Scalar(3.8397243543875251),
-                                             Scalar(3.4906585039886591));
+  Vec3<Scalar> max_rate_radps =
+      Vec3<Scalar>(Scalar(3.8397243543875251), Scalar(3.8397243543875251), Scalar(3.4906585039886591));
 };
 
 template <typename Scalar> struct Px4AttitudeOutput {
-  Eigen::Quaternion<Scalar> q_c;               ///< the attitude actually commanded (yaw weighted), W <- B
-  Vec3<Scalar> e_att = Vec3<Scalar>::Zero();   ///< 2 sgn(q_e,w) q_e,xyz [rad], q_e = q^-1 q_c
-  Vec3<Scalar> w_c_B = Vec3<Scalar>::Zero();   ///< rate command [rad/s]
+  Eigen::Quaternion<Scalar> q_c;              ///< the attitude actually commanded (yaw weighted), W <- B
+  Vec3<Scalar> e_att = Vec3<Scalar>::Zero();  ///< 2 sgn(q_e,w) q_e,xyz [rad], q_e = q^-1 q_c
+  Vec3<Scalar> w_c_B = Vec3<Scalar>::Zero();  ///< rate command [rad/s]
 };
 
 /// [B] Sec. 3 with the yaw weight: with the body z axes z = R e3 and z_c = R_c e3,
@@ -159,7 +163,7 @@ template <typename Scalar> struct Px4RateParams {
   Vec3<Scalar> k_p = Vec3<Scalar>(Scalar(0.15), Scalar(0.15), Scalar(0.2));  ///< [1/(rad/s)]: MC_*RATE_P
   Vec3<Scalar> k_i = Vec3<Scalar>(Scalar(0.2), Scalar(0.2), Scalar(0.1));    ///< [1/rad]: MC_*RATE_I
   Vec3<Scalar> k_d = Vec3<Scalar>(Scalar(0.003), Scalar(0.003), Scalar(0));  ///< [1/(rad/s^2)]: MC_*RATE_D
-  Vec3<Scalar> integral_limit = Vec3<Scalar>::Constant(Scalar(0.3));        ///< [1]: MC_RR_INT_LIM, MC_PR_, MC_YR_
+  Vec3<Scalar> integral_limit = Vec3<Scalar>::Constant(Scalar(0.3));         ///< [1]: MC_RR_INT_LIM, MC_PR_, MC_YR_
   Scalar derivative_cutoff_hz = Scalar(20);  ///< low-pass on dw/dt [Hz]: IMU_DGYRO_CUTOFF
   /// Normalised torque 1 in N m: px4_torque_scale() of [P] Table 1 (0.2250 x 0.18 x 9.81, 1.779e-7 x 0.18 x
   /// 9.81 / 2.9e-6).
@@ -180,25 +184,26 @@ template <typename Scalar> struct Px4RateState {
 };
 
 template <typename Scalar> struct Px4RateOutput {
-  Vec3<Scalar> e_w = Vec3<Scalar>::Zero();     ///< w_c - w [rad/s]
-  Vec3<Scalar> u = Vec3<Scalar>::Zero();       ///< normalised torque
-  Vec3<Scalar> tau_B = Vec3<Scalar>::Zero();   ///< torque command [N m]
-  bool integral_limited = false;               ///< the integral is at its bound on an axis after this step
+  Vec3<Scalar> e_w = Vec3<Scalar>::Zero();    ///< w_c - w [rad/s]
+  Vec3<Scalar> u = Vec3<Scalar>::Zero();      ///< normalised torque
+  Vec3<Scalar> tau_B = Vec3<Scalar>::Zero();  ///< torque command [N m]
+  bool integral_limited = false;              ///< the integral is at its bound on an axis after this step
 };
 
 /// u = k_p e + I - k_d LP(dw/dt), tau = diag(torque_scale) u; then I += k_i e dt, bounded by the integral
 /// limit, except on the axes the mixer saturated at the previous step (roll/pitch together, yaw alone).
 template <typename Scalar>
-StepResult px4_rate_step(const Px4RateParams<Scalar>& prm, Px4RateState<Scalar>& st, const NoDeduce<Vec3<Scalar>>& w_c_B,
-                         const NoDeduce<Vec3<Scalar>>& w_B, const MixerSaturation& saturated, NoDeduce<Scalar> dt_s,
-                         Px4RateOutput<Scalar>& out) noexcept {
+StepResult px4_rate_step(const Px4RateParams<Scalar>& prm, Px4RateState<Scalar>& st,
+                         const NoDeduce<Vec3<Scalar>>& w_c_B, const NoDeduce<Vec3<Scalar>>& w_B,
+                         const MixerSaturation& saturated, NoDeduce<Scalar> dt_s, Px4RateOutput<Scalar>& out) noexcept {
   if (!valid_dt(dt_s)) return StepResult::invalid_dt;
   if (!all_finite(w_c_B) || !all_finite(w_B)) return StepResult::invalid_input;
   Px4RateState<Scalar> next = st;
   Px4RateOutput<Scalar> o;
   o.e_w = w_c_B - w_B;
   const Vec3<Scalar> dw = st.primed ? ((w_B - st.w_prev_B) / dt_s).eval() : Vec3<Scalar>::Zero();
-  const Scalar alpha = elementary::chosen::one_minus_exp_neg(Scalar(2) * pi<Scalar>() * prm.derivative_cutoff_hz * dt_s);
+  const Scalar alpha =
+      elementary::chosen::one_minus_exp_neg(Scalar(2) * pi<Scalar>() * prm.derivative_cutoff_hz * dt_s);
   next.dw_filtered_B = st.dw_filtered_B + alpha * (dw - st.dw_filtered_B);
   next.w_prev_B = w_B;
   next.primed = true;
@@ -208,10 +213,11 @@ StepResult px4_rate_step(const Px4RateParams<Scalar>& prm, Px4RateState<Scalar>&
   for (int i = 0; i < 3; ++i) {
     if (frozen[i]) continue;
     const Scalar v = st.integral[i] + prm.k_i[i] * o.e_w[i] * dt_s;
-    next.integral[i] = v > prm.integral_limit[i] ? prm.integral_limit[i]
-                                                 : (v < -prm.integral_limit[i] ? -prm.integral_limit[i] : v);
+    next.integral[i] =
+        v > prm.integral_limit[i] ? prm.integral_limit[i] : (v < -prm.integral_limit[i] ? -prm.integral_limit[i] : v);
   }
-  for (int i = 0; i < 3; ++i) o.integral_limited = o.integral_limited || std::abs(next.integral[i]) >= prm.integral_limit[i];
+  for (int i = 0; i < 3; ++i)
+    o.integral_limited = o.integral_limited || std::abs(next.integral[i]) >= prm.integral_limit[i];
   if (!all_finite(o.tau_B) || !all_finite(next.integral) || !all_finite(next.dw_filtered_B))
     return StepResult::invalid_input;
   st = next;

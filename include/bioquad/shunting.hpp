@@ -38,7 +38,8 @@ Vec3<Scalar> shunting_derivative(const ShuntingParams<Scalar>& prm, const NoDedu
 /// Cortex-M4). Beyond, and in double by default, -expm1(-x) / lambda (docs/results.md's arithmetic).
 template <typename Scalar> Scalar relaxation_factor(Scalar x, Scalar lambda, Scalar dt_s) noexcept {
   if constexpr (elementary::use_own<Scalar>) {
-    if (std::abs(x) <= elementary::detail::phi1_series_limit<Scalar>()) return dt_s * elementary::detail::phi1_series(-x);
+    if (std::abs(x) <= elementary::detail::phi1_series_limit<Scalar>())
+      return dt_s * elementary::detail::phi1_series(-x);
   }
   return std::abs(x) > Constants<Scalar>::epsilon() ? -std::expm1(-x) / lambda : dt_s;
 }
@@ -90,8 +91,8 @@ Vec3<Scalar> shunting_update(const ShuntingParams<Scalar>& prm, const Vec3<Scala
 /// detail::shunting_update().
 /// Rejects a non-finite e or a bad dt (state untouched).
 template <typename Scalar>
-StepResult shunting_step(const ShuntingParams<Scalar>& prm, ShuntingState<Scalar>& st,
-                         const NoDeduce<Vec3<Scalar>>& e, NoDeduce<Scalar> dt_s) noexcept {
+StepResult shunting_step(const ShuntingParams<Scalar>& prm, ShuntingState<Scalar>& st, const NoDeduce<Vec3<Scalar>>& e,
+                         NoDeduce<Scalar> dt_s) noexcept {
   if (!valid_dt(dt_s)) return StepResult::invalid_dt;
   if (!all_finite(e)) return StepResult::invalid_input;
   const Vec3<Scalar> next = detail::shunting_update(prm, st.E, e, dt_s);

@@ -155,7 +155,8 @@ void set_key(LoadedScenario& loaded, const std::string& path, nb::handle value) 
   } else {
     if (!PySequence_Check(value.ptr()) || nb::isinstance<nb::str>(value))
       throw nb::type_error((path + ": expected " + std::to_string(info.elements) + " numbers, got " +
-                            nb::type_name(value.type()).c_str()).c_str());
+                            nb::type_name(value.type()).c_str())
+                               .c_str());
     const std::size_t n = nb::len(value);
     for (std::size_t i = 0; i < n; ++i) {
       const nb::object item = value[nb::int_(i)];
@@ -204,9 +205,10 @@ struct Overrides {
 
 Scenario configure(const LoadedScenario& loaded, const Overrides& o) {
   sim::ScenarioOverrides v;  // applied and mapped back to the keyword as bioquad_sim does (overrides.hpp)
-  if (o.controller) {  // an unknown name is the caller's error, as before; the rest apply_overrides() reports
+  if (o.controller) {        // an unknown name is the caller's error, as before; the rest apply_overrides() reports
     Scenario named;
-    if (std::optional<std::string> why = sim::set_controller_by_name(named, *o.controller, '\'')) throw std::invalid_argument(*why);
+    if (std::optional<std::string> why = sim::set_controller_by_name(named, *o.controller, '\''))
+      throw std::invalid_argument(*why);
     v.controller = *o.controller;
   }
   v.duration_s = o.duration;
@@ -217,7 +219,8 @@ Scenario configure(const LoadedScenario& loaded, const Overrides& o) {
   if (o.integrator) {
     v.method = sim::parse_method(*o.integrator);
     if (!v.method)
-      throw ScenarioError("integrator: unknown method '" + *o.integrator + "' (one of: " + join(sim::method_names()) + ")");
+      throw ScenarioError("integrator: unknown method '" + *o.integrator + "' (one of: " + join(sim::method_names()) +
+                          ")");
   }
   if (o.substeps) {
     if (!sim::substeps_range.contains(double(*o.substeps)))
@@ -377,7 +380,8 @@ class SteppedSimulator {
     Scenario s = base_;
     s.initial_state.p_W += offset;
     if (seed) {
-      if (!s.noise) throw ScenarioError("seed: scenario '" + s.name + "' has no sensor noise to seed (no [noise] table)");
+      if (!s.noise)
+        throw ScenarioError("seed: scenario '" + s.name + "' has no sensor noise to seed (no [noise] table)");
       s.noise->seed = *seed;
     }
     if (auto problem = sim::validate(s)) throw ScenarioError(problem->what());
@@ -398,7 +402,8 @@ class SteppedSimulator {
         throw nb::value_error(("rotor_speed_radps[" + std::to_string(i) + "] is " +
                                shortest(command.mixer.rotor_speed_radps[i]) + ": rotor speeds must be finite")
                                   .c_str());
-    command.mixer.achieved = RotorAllocation<double>::make(base_.controller.model).wrench(command.mixer.rotor_speed_radps);
+    command.mixer.achieved =
+        RotorAllocation<double>::make(base_.controller.model).wrench(command.mixer.rotor_speed_radps);
     step(command);
   }
   void step(const CascadeOutput<double>& command) {
@@ -432,7 +437,6 @@ struct StepOutput {
 PlantState<double> state_from(const ArrayLike<12>& x) {
   return PlantState<double>::unpack(vector_of(x, "x", "numbers ([p_W, v_W, euler, w_B])"));
 }
-
 
 /// "[1, 2, 3]" with %.6g numbers: the reprs of the value types.
 template <typename Derived> std::string text_of(const Eigen::MatrixBase<Derived>& v) {
@@ -494,7 +498,8 @@ NB_MODULE(_core, m) {
       "scenario_names", [strings] { return strings(sim::scenario_names()); }, "The built-in scenarios' names");
 
   // --- parameters -------------------------------------------------------------------------------------
-  // Every parameter struct of the scenario schema (src/sim/scenario/include/bioquad/sim/schema_tables.hpp), nested tables first.
+  // Every parameter struct of the scenario schema (src/sim/scenario/include/bioquad/sim/schema_tables.hpp), nested
+  // tables first.
   bind_params<ShuntingParams<double>>(m, "ShuntingParams", "A shunting filter, [P] Eq. (8)");
   bind_params<VehicleParams<double>>(m, "VehicleParams", "A vehicle: [P] Table 1 by default (SI units)")
       .def("hover_rotor_speed", &VehicleParams<double>::hover_rotor_speed, "Rotor speed that holds hover [rad/s]");
@@ -531,12 +536,13 @@ NB_MODULE(_core, m) {
       "name"_a, "A preset: 'paper' ([P] Tables 1-2 at 10 kHz) or 'firmware' (the same at 1 kHz)");
 
   // --- references and states ----------------------------------------------------------------------------
-  auto reference_class = nb::class_<ReferenceSample<double>>(m, "ReferenceSample", "A reference at one instant (world frame W, z up)");
+  auto reference_class =
+      nb::class_<ReferenceSample<double>>(m, "ReferenceSample", "A reference at one instant (world frame W, z up)");
   reference_class.def(nb::init<>())
       .def(
           "__init__",
-          [](ReferenceSample<double>* r, const In3& p_W, const std::optional<In3>& v_W,
-             const std::optional<In3>& a_W, double psi) {
+          [](ReferenceSample<double>* r, const In3& p_W, const std::optional<In3>& v_W, const std::optional<In3>& a_W,
+             double psi) {
             new (r) ReferenceSample<double>{in3(p_W, "p_W"), in3(v_W, "v_W"), in3(a_W, "a_W"), psi};
           },
           "p_W"_a, "v_W"_a = nb::none(), "a_W"_a = nb::none(), "psi"_a = 0.0)
@@ -549,9 +555,10 @@ NB_MODULE(_core, m) {
       .def(nb::init<>())
       .def("sample", &Helix<double>::sample, "t_s"_a, "The reference at t [s]");
 
-  auto state_class = nb::class_<PlantState<double>>(m, "PlantState",
-                                 "The rigid body's state: p_W [m], v_W [m/s], ZYX euler (phi, theta, psi) [rad], "
-                                 "body rates w_B [rad/s]");
+  auto state_class =
+      nb::class_<PlantState<double>>(m, "PlantState",
+                                     "The rigid body's state: p_W [m], v_W [m/s], ZYX euler (phi, theta, psi) [rad], "
+                                     "body rates w_B [rad/s]");
   state_class.def(nb::init<>())
       .def(
           "__init__",
@@ -572,27 +579,43 @@ NB_MODULE(_core, m) {
   nb::class_<StepOutput>(m, "ControllerOutput", "What one controller step computed (SI units, frames in names)")
       .def_ro("result", &StepOutput::result, "StepResult: ok, or why the step was rejected (outputs then unchanged)")
       .def_prop_ro("ok", [](const StepOutput& o) { return o.result == StepResult::ok; })
-      .def_prop_ro("rotor_speed_radps", [](const StepOutput& o) { return o.out.mixer.rotor_speed_radps; },
-                   "Rotor speeds w1..w4 to apply [rad/s] (rotor numbering: docs/python.md)")
-      .def_prop_ro("thrust_N", [](const StepOutput& o) { return o.out.command.thrust_N; }, "Commanded thrust [N]")
-      .def_prop_ro("tau_B", [](const StepOutput& o) { return o.out.command.tau_B; }, "Commanded torque [N m]")
-      .def_prop_ro("achieved_thrust_N", [](const StepOutput& o) { return o.out.mixer.achieved.thrust_N; },
-                   "Thrust the rotor speeds produce [N]")
-      .def_prop_ro("achieved_tau_B", [](const StepOutput& o) { return o.out.mixer.achieved.tau_B; },
-                   "Torque the rotor speeds produce [N m]")
-      .def_prop_ro("saturated", [](const StepOutput& o) { return o.out.mixer.saturation.any(); },
-                   "The mixer had to give up part of the command")
-      .def_prop_ro("v_c_W", [](const StepOutput& o) { return o.out.position.v_c_W; }, "Velocity command [m/s]")
-      .def_prop_ro("a_c_W", [](const StepOutput& o) { return o.out.position.a_c_W; }, "Acceleration command [m/s^2]")
-      .def_prop_ro("euler_c", [](const StepOutput& o) { return o.out.position.target.euler_c; },
-                   "Attitude command (phi, theta, psi) [rad]")
-      .def_prop_ro("w_c_B", [](const StepOutput& o) { return o.out.rate.w_c_B; }, "Rate command [rad/s]")
-      .def_prop_ro("e_P", [](const StepOutput& o) { return o.out.position.e_P; }, "Position error P_d - P [m]")
-      .def_prop_ro("e_V", [](const StepOutput& o) { return o.out.position.e_V; }, "Velocity error [m/s]")
-      .def_prop_ro("E_P", [](const StepOutput& o) { return o.out.position.E_P; }, "Shunting filter on e_P [m]")
-      .def_prop_ro("E_V", [](const StepOutput& o) { return o.out.position.E_V; }, "Shunting filter on e_V [m/s]")
-      .def_prop_ro("S", [](const StepOutput& o) { return o.out.rate.S; }, "Sliding surface")
-      .def_prop_ro("E_S", [](const StepOutput& o) { return o.out.rate.E_S; }, "Shunting filter on S [N m]");
+      .def_prop_ro(
+          "rotor_speed_radps", [](const StepOutput& o) { return o.out.mixer.rotor_speed_radps; },
+          "Rotor speeds w1..w4 to apply [rad/s] (rotor numbering: docs/python.md)")
+      .def_prop_ro(
+          "thrust_N", [](const StepOutput& o) { return o.out.command.thrust_N; }, "Commanded thrust [N]")
+      .def_prop_ro(
+          "tau_B", [](const StepOutput& o) { return o.out.command.tau_B; }, "Commanded torque [N m]")
+      .def_prop_ro(
+          "achieved_thrust_N", [](const StepOutput& o) { return o.out.mixer.achieved.thrust_N; },
+          "Thrust the rotor speeds produce [N]")
+      .def_prop_ro(
+          "achieved_tau_B", [](const StepOutput& o) { return o.out.mixer.achieved.tau_B; },
+          "Torque the rotor speeds produce [N m]")
+      .def_prop_ro(
+          "saturated", [](const StepOutput& o) { return o.out.mixer.saturation.any(); },
+          "The mixer had to give up part of the command")
+      .def_prop_ro(
+          "v_c_W", [](const StepOutput& o) { return o.out.position.v_c_W; }, "Velocity command [m/s]")
+      .def_prop_ro(
+          "a_c_W", [](const StepOutput& o) { return o.out.position.a_c_W; }, "Acceleration command [m/s^2]")
+      .def_prop_ro(
+          "euler_c", [](const StepOutput& o) { return o.out.position.target.euler_c; },
+          "Attitude command (phi, theta, psi) [rad]")
+      .def_prop_ro(
+          "w_c_B", [](const StepOutput& o) { return o.out.rate.w_c_B; }, "Rate command [rad/s]")
+      .def_prop_ro(
+          "e_P", [](const StepOutput& o) { return o.out.position.e_P; }, "Position error P_d - P [m]")
+      .def_prop_ro(
+          "e_V", [](const StepOutput& o) { return o.out.position.e_V; }, "Velocity error [m/s]")
+      .def_prop_ro(
+          "E_P", [](const StepOutput& o) { return o.out.position.E_P; }, "Shunting filter on e_P [m]")
+      .def_prop_ro(
+          "E_V", [](const StepOutput& o) { return o.out.position.E_V; }, "Shunting filter on e_V [m/s]")
+      .def_prop_ro(
+          "S", [](const StepOutput& o) { return o.out.rate.S; }, "Sliding surface")
+      .def_prop_ro(
+          "E_S", [](const StepOutput& o) { return o.out.rate.E_S; }, "Shunting filter on S [N m]");
 
   nb::class_<Controller<double>>(m, "Controller",
                                  "A cascade (position law, angle loop, rate law, mixer) for one controller pair")
@@ -603,7 +626,10 @@ NB_MODULE(_core, m) {
           },
           "kind"_a, "params"_a = paper_preset<double>().controller)
       .def_prop_ro("kind", [](const Controller<double>& c) { return std::string(controller_name(c.kind())); })
-      .def("__repr__", [](const Controller<double>& c) { return "<bioquad.Controller '" + std::string(controller_name(c.kind())) + "'>"; })
+      .def("__repr__",
+           [](const Controller<double>& c) {
+             return "<bioquad.Controller '" + std::string(controller_name(c.kind())) + "'>";
+           })
       .def_prop_ro("params", &Controller<double>::params)
       .def("set_params", &Controller<double>::set_params, "params"_a)
       .def("reset", &Controller<double>::reset, "Zero every filter, integral and difference memory")
@@ -642,7 +668,8 @@ NB_MODULE(_core, m) {
   m.def(
       "wrench",
       [](const VehicleParams<double>& v, const In4& rotor_speed_radps) {
-        const Wrench<double> w = RotorAllocation<double>::make(v).wrench(speeds(rotor_speed_radps, "rotor_speed_radps"));
+        const Wrench<double> w =
+            RotorAllocation<double>::make(v).wrench(speeds(rotor_speed_radps, "rotor_speed_radps"));
         return std::make_pair(w.thrust_N, Vec3d(w.tau_B));
       },
       "vehicle"_a, "rotor_speed_radps"_a, "[P] Eq. (4): (thrust [N], torque tau_B [N m]) at the rotor speeds");
@@ -651,15 +678,19 @@ NB_MODULE(_core, m) {
   nb::class_<LoadedScenario>(m, "Scenario", "A scenario (docs/scenarios.md), read from a file or a built-in")
       .def_prop_ro("name", [](const LoadedScenario& s) { return s.scenario.name; })
       .def_prop_ro("description", [](const LoadedScenario& s) { return s.scenario.description; })
-      .def_prop_ro("origin", [](const LoadedScenario& s) { return s.origin; }, "The path, or builtin:NAME")
+      .def_prop_ro(
+          "origin", [](const LoadedScenario& s) { return s.origin; }, "The path, or builtin:NAME")
       .def_prop_ro("controller", [](const LoadedScenario& s) { return std::string(controller_name(s.scenario.kind)); })
       .def_prop_ro("duration_s", [](const LoadedScenario& s) { return s.scenario.duration_s; })
       .def_prop_ro("control_rate_hz", [](const LoadedScenario& s) { return s.scenario.control_rate_hz; })
       .def_prop_ro("log_rate_hz", [](const LoadedScenario& s) { return s.scenario.log_rate_hz; })
-      .def_prop_ro("vehicle", [](const LoadedScenario& s) { return s.scenario.vehicle; }, "The plant (a copy)")
-      .def_prop_ro("controller_params", [](const LoadedScenario& s) { return controller_params(s.scenario); },
-                   "The controller's gains and model (a copy)")
-      .def("__repr__", [](const LoadedScenario& s) { return "<bioquad.Scenario '" + s.scenario.name + "' from " + s.origin + ">"; })
+      .def_prop_ro(
+          "vehicle", [](const LoadedScenario& s) { return s.scenario.vehicle; }, "The plant (a copy)")
+      .def_prop_ro(
+          "controller_params", [](const LoadedScenario& s) { return controller_params(s.scenario); },
+          "The controller's gains and model (a copy)")
+      .def("__repr__",
+           [](const LoadedScenario& s) { return "<bioquad.Scenario '" + s.scenario.name + "' from " + s.origin + ">"; })
       .def(
           "keys",
           [](const LoadedScenario& s) {
@@ -708,14 +739,16 @@ NB_MODULE(_core, m) {
           "__init__",
           [](SteppedSimulator* p, const LoadedScenario& s, std::optional<double> duration, std::optional<double> rate,
              std::optional<double> rtol, std::optional<double> atol) {
-            new (p) SteppedSimulator(s, {std::nullopt, duration, rate, rate, rtol, atol, std::nullopt, std::nullopt, std::nullopt});
+            new (p) SteppedSimulator(
+                s, {std::nullopt, duration, rate, rate, rtol, atol, std::nullopt, std::nullopt, std::nullopt});
           },
           "scenario"_a, "duration"_a = nb::none(), "rate"_a = nb::none(), "rtol"_a = nb::none(), "atol"_a = nb::none())
       .def(
           "__init__",
           [](SteppedSimulator* p, const std::string& name, std::optional<double> duration, std::optional<double> rate,
              std::optional<double> rtol, std::optional<double> atol) {
-            new (p) SteppedSimulator(load(name), {std::nullopt, duration, rate, rate, rtol, atol, std::nullopt, std::nullopt, std::nullopt});
+            new (p) SteppedSimulator(
+                load(name), {std::nullopt, duration, rate, rate, rtol, atol, std::nullopt, std::nullopt, std::nullopt});
           },
           "scenario"_a, "duration"_a = nb::none(), "rate"_a = nb::none(), "rtol"_a = nb::none(), "atol"_a = nb::none(),
           "A built-in scenario by name or a FILE.toml")
@@ -723,7 +756,8 @@ NB_MODULE(_core, m) {
           "__init__",
           [](SteppedSimulator* p, const std::filesystem::path& path, std::optional<double> duration,
              std::optional<double> rate, std::optional<double> rtol, std::optional<double> atol) {
-            new (p) SteppedSimulator(load_path(path), {std::nullopt, duration, rate, rate, rtol, atol, std::nullopt, std::nullopt, std::nullopt});
+            new (p) SteppedSimulator(load_path(path), {std::nullopt, duration, rate, rate, rtol, atol, std::nullopt,
+                                                       std::nullopt, std::nullopt});
           },
           "scenario"_a, "duration"_a = nb::none(), "rate"_a = nb::none(), "rtol"_a = nb::none(), "atol"_a = nb::none(),
           "A scenario file given as a path object (always a file, whatever its suffix)")
@@ -739,40 +773,55 @@ NB_MODULE(_core, m) {
       .def("step", &SteppedSimulator::step_speeds, "rotor_speed_radps"_a,
            "Hold these rotor speeds [rad/s] (rotors 1..4) for one control period. A NaN or Inf raises "
            "ValueError (nothing is flown); a finite speed outside the plant's limits is clipped to them")
-      .def_prop_ro("k", [](const SteppedSimulator& p) { return p.sample().k; }, "Index of the current sample")
-      .def_prop_ro("t_s", [](const SteppedSimulator& p) { return p.sample().t_s; }, "Time of the current sample [s]")
-      .def_prop_ro("dt", [](const SteppedSimulator& p) { return 1.0 / p.scenario().control_rate_hz; },
-                   "The control period [s]")
-      .def_prop_ro("steps", [](const SteppedSimulator& p) { return sim::control_steps(p.scenario()); },
-                   "Control periods in the flight")
-      .def_prop_ro("state", [](const SteppedSimulator& p) { return p.sample().state; }, "The plant's state")
-      .def_prop_ro("measured", [](const SteppedSimulator& p) { return p.sample().measured; },
-                   "What a controller is given: the state plus the scenario's sensor noise, or the estimate "
-                   "(estimator = \"complementary\")")
+      .def_prop_ro(
+          "k", [](const SteppedSimulator& p) { return p.sample().k; }, "Index of the current sample")
+      .def_prop_ro(
+          "t_s", [](const SteppedSimulator& p) { return p.sample().t_s; }, "Time of the current sample [s]")
+      .def_prop_ro(
+          "dt", [](const SteppedSimulator& p) { return 1.0 / p.scenario().control_rate_hz; }, "The control period [s]")
+      .def_prop_ro(
+          "steps", [](const SteppedSimulator& p) { return sim::control_steps(p.scenario()); },
+          "Control periods in the flight")
+      .def_prop_ro(
+          "state", [](const SteppedSimulator& p) { return p.sample().state; }, "The plant's state")
+      .def_prop_ro(
+          "measured", [](const SteppedSimulator& p) { return p.sample().measured; },
+          "What a controller is given: the state plus the scenario's sensor noise, or the estimate "
+          "(estimator = \"complementary\")")
       .def_prop_ro("reference", [](const SteppedSimulator& p) { return p.sample().reference; })
-      .def_prop_ro("dv_W", [](const SteppedSimulator& p) { return p.sample().dv_W; }, "Force disturbance [N]")
-      .def_prop_ro("dtau_B", [](const SteppedSimulator& p) { return p.sample().dtau_B; }, "Torque disturbance [N m]")
-      .def_prop_ro("wind_W", [](const SteppedSimulator& p) { return p.sample().wind_W; },
-                   "Wind at the vehicle, mean plus turbulence, world frame [m/s] (zero without [wind])")
-      .def_prop_ro("rotor_speed_radps", [](const SteppedSimulator& p) { return p.sample().rotor_speed_radps; },
-                   "The plant's rotor speeds (motor lag: its states; else the command held)")
+      .def_prop_ro(
+          "dv_W", [](const SteppedSimulator& p) { return p.sample().dv_W; }, "Force disturbance [N]")
+      .def_prop_ro(
+          "dtau_B", [](const SteppedSimulator& p) { return p.sample().dtau_B; }, "Torque disturbance [N m]")
+      .def_prop_ro(
+          "wind_W", [](const SteppedSimulator& p) { return p.sample().wind_W; },
+          "Wind at the vehicle, mean plus turbulence, world frame [m/s] (zero without [wind])")
+      .def_prop_ro(
+          "rotor_speed_radps", [](const SteppedSimulator& p) { return p.sample().rotor_speed_radps; },
+          "The plant's rotor speeds (motor lag: its states; else the command held)")
       .def_prop_ro("done", [](const SteppedSimulator& p) { return p.sample().done; })
       .def_prop_ro("status", &SteppedSimulator::status, "running, complete or fault")
-      .def_prop_ro("fault", [](const SteppedSimulator& p) -> std::optional<std::string> {
+      .def_prop_ro(
+          "fault",
+          [](const SteppedSimulator& p) -> std::optional<std::string> {
             const sim::RunResult& r = p.sample().result;
             if (r.status != sim::RunStatus::fault) return std::nullopt;
             return r.fault;
-          }, "The one-line reason of a fault, else None")
-      .def_prop_ro("fault_cause", [](const SteppedSimulator& p) -> std::optional<std::string> {
-            const sim::RunResult& r = p.sample().result;
-            if (r.status != sim::RunStatus::fault) return std::nullopt;
-            return std::string(sim::fault_name(r.cause));
-          })
+          },
+          "The one-line reason of a fault, else None")
+      .def_prop_ro("fault_cause",
+                   [](const SteppedSimulator& p) -> std::optional<std::string> {
+                     const sim::RunResult& r = p.sample().result;
+                     if (r.status != sim::RunStatus::fault) return std::nullopt;
+                     return std::string(sim::fault_name(r.cause));
+                   })
       .def_prop_ro("has_noise", [](const SteppedSimulator& p) { return p.scenario().noise.has_value(); })
       .def_prop_ro("vehicle", [](const SteppedSimulator& p) { return p.scenario().vehicle; })
       .def(
           "controller",
-          [](const SteppedSimulator& p) { return Controller<double>(p.scenario().kind, controller_params(p.scenario())); },
+          [](const SteppedSimulator& p) {
+            return Controller<double>(p.scenario().kind, controller_params(p.scenario()));
+          },
           "A new controller with the scenario's pair and gains");
 
   m.def(
@@ -798,10 +847,11 @@ NB_MODULE(_core, m) {
   nb::class_<sim::BatchEnv>(m, "_BatchEnv", "N drones of one scenario stepped by one call (sim::BatchEnv)")
       .def(
           "__init__",
-          [](sim::BatchEnv* p, const LoadedScenario& s, int n, const std::string& action, std::optional<double> duration,
-             std::optional<double> rate, double start_spread_m, double max_rate_radps, unsigned threads) {
-            const Scenario flown =
-                configure(s, {std::nullopt, duration, rate, rate, std::nullopt, std::nullopt, std::nullopt, std::string("rk4"), std::nullopt});
+          [](sim::BatchEnv* p, const LoadedScenario& s, int n, const std::string& action,
+             std::optional<double> duration, std::optional<double> rate, double start_spread_m, double max_rate_radps,
+             unsigned threads) {
+            const Scenario flown = configure(s, {std::nullopt, duration, rate, rate, std::nullopt, std::nullopt,
+                                                 std::nullopt, std::string("rk4"), std::nullopt});
             sim::BatchEnv::Options o;
             if (action == "rotor_speeds") {
               o.action = sim::BatchAction::rotor_speeds;
@@ -820,7 +870,8 @@ NB_MODULE(_core, m) {
       .def_prop_ro("size", &sim::BatchEnv::size)
       .def(
           "reset",
-          [](sim::BatchEnv& e, std::optional<nb::ndarray<const std::uint8_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>> mask,
+          [](sim::BatchEnv& e,
+             std::optional<nb::ndarray<const std::uint8_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>> mask,
              std::optional<nb::ndarray<const std::uint64_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>> seeds) {
             const std::size_t n = std::size_t(e.size());
             if ((mask && mask->shape(0) != n) || (seeds && seeds->shape(0) != n))
@@ -831,7 +882,8 @@ NB_MODULE(_core, m) {
       .def(
           "step",
           [](sim::BatchEnv& e, nb::ndarray<const float, nb::ndim<2>, nb::c_contig, nb::device::cpu> actions) {
-            if (actions.shape(0) != std::size_t(e.size()) || actions.shape(1) != std::size_t(sim::BatchEnv::action_size))
+            if (actions.shape(0) != std::size_t(e.size()) ||
+                actions.shape(1) != std::size_t(sim::BatchEnv::action_size))
               throw std::invalid_argument("step: actions must be (" + std::to_string(e.size()) + ", 4) float32");
             nb::gil_scoped_release unlocked;
             e.step(actions.data());
@@ -845,11 +897,10 @@ NB_MODULE(_core, m) {
             using Obs = nb::ndarray<nb::numpy, const float, nb::ndim<2>>;
             using Doubles = nb::ndarray<nb::numpy, const double, nb::ndim<1>>;
             using Flags = nb::ndarray<nb::numpy, const bool, nb::ndim<1>>;
-            return nb::make_tuple(Obs(e.observations(), {n, std::size_t(sim::BatchEnv::observation_size)}, self),
-                                  Doubles(e.rewards(), {n}, self),
-                                  Flags(reinterpret_cast<const bool*>(e.terminated()), {n}, self),
-                                  Flags(reinterpret_cast<const bool*>(e.truncated()), {n}, self),
-                                  Doubles(e.times(), {n}, self));
+            return nb::make_tuple(
+                Obs(e.observations(), {n, std::size_t(sim::BatchEnv::observation_size)}, self),
+                Doubles(e.rewards(), {n}, self), Flags(reinterpret_cast<const bool*>(e.terminated()), {n}, self),
+                Flags(reinterpret_cast<const bool*>(e.truncated()), {n}, self), Doubles(e.times(), {n}, self));
           },
           "The outputs as read-only numpy views of the engine's buffers (observations, rewards, terminated, "
           "truncated, times), valid for the engine's life and rewritten by each reset/step");

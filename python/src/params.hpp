@@ -1,7 +1,7 @@
 #pragma once
 // Parameter structs as Python classes whose attributes are the scenario schema's keys: the properties are
-// made by walking src/sim/scenario/include/bioquad/sim/schema_tables.hpp (the table the loader, validate() and the CSV metadata walk),
-// so a gain added to a table is a Python attribute with no line here. Each property's docstring is the
+// made by walking src/sim/scenario/include/bioquad/sim/schema_tables.hpp (the table the loader, validate() and the CSV
+// metadata walk), so a gain added to a table is a Python attribute with no line here. Each property's docstring is the
 // key's unit and description; a nested table (e.g. ControllerParams.position) is a live reference into
 // its parent.
 #include "array_like.hpp"
@@ -55,8 +55,7 @@ template <typename T> class SchemaBinder {
     const std::size_t o = offset(&x);
     cls_.def_prop_rw(
         k.name, [o](const T& t) { return Vec(at<Vec>(t, o)); },
-        [o, name = k.name](T& t, const ArrayLike<N>& v) { at<Vec>(t, o) = vector_of(v, name, "numbers"); },
-        key_doc(k));
+        [o, name = k.name](T& t, const ArrayLike<N>& v) { at<Vec>(t, o) = vector_of(v, name, "numbers"); }, key_doc(k));
     names_.emplace_back(k.name);
   }
   void flag(const sim::schema::Key& k, bool& x) {
@@ -102,7 +101,9 @@ template <typename T> class SchemaBinder {
   std::size_t offset(const void* member) const {
     return std::size_t(static_cast<const char*>(member) - reinterpret_cast<const char*>(&probe_));
   }
-  template <typename M> static M& at(T& t, std::size_t o) { return *reinterpret_cast<M*>(reinterpret_cast<char*>(&t) + o); }
+  template <typename M> static M& at(T& t, std::size_t o) {
+    return *reinterpret_cast<M*>(reinterpret_cast<char*>(&t) + o);
+  }
   template <typename M> static const M& at(const T& t, std::size_t o) {
     return *reinterpret_cast<const M*>(reinterpret_cast<const char*>(&t) + o);
   }
@@ -137,21 +138,25 @@ template <typename T> nb::class_<T> bind_params(nb::module_& m, const char* name
   nb::class_<T> cls(m, name, doc);
   cls.def(nb::init<>()).def(nb::init<const T&>(), nb::arg("other"));
   const std::vector<std::string> keys = SchemaBinder<T>(cls).bind();
-  cls.def_static("keys", [keys] { return keys; }, "The schema's keys of this struct, in schema order")
+  cls.def_static(
+         "keys", [keys] { return keys; }, "The schema's keys of this struct, in schema order")
       .def(
           "to_dict",
           [keys](nb::handle self) {
             nb::dict out;
             for (const std::string& k : keys) {
               nb::object v = self.attr(k.c_str());
-              out[k.c_str()] = nb::hasattr(v, "to_dict") ? v.attr("to_dict")() : nb::hasattr(v, "tolist") ? v.attr("tolist")() : v;
+              out[k.c_str()] = nb::hasattr(v, "to_dict")  ? v.attr("to_dict")()
+                               : nb::hasattr(v, "tolist") ? v.attr("tolist")()
+                                                          : v;
             }
             return out;
           },
           "Every key's value (nested tables as dicts)")
       .def("copy", [](const T& t) { return T(t); })
       .def("__copy__", [](const T& t) { return T(t); })
-      .def("__deepcopy__", [](const T& t, nb::handle) { return T(t); }, nb::arg("memo"))
+      .def(
+          "__deepcopy__", [](const T& t, nb::handle) { return T(t); }, nb::arg("memo"))
       .def("__repr__", [name = std::string(name)](nb::handle self) {
         return "bioquad." + name + "(" + nb::cast<std::string>(nb::repr(self.attr("to_dict")())) + ")";
       });

@@ -142,7 +142,8 @@ TEST(CrazyflieScenario, ThePresetKeySetsWhatTheFileDoesNotAndTheFileOverridesIt)
   EXPECT_EQ(paper->scenario.vehicle.mass_kg, 0.18);
   EXPECT_EQ(paper->scenario.preset, ScenarioPreset::paper);
 
-  const auto heavier = parse("schema_version = 2\npreset = \"crazyflie\"\n" + body + "[vehicle]\nmass_kg = 0.0325\n", error);
+  const auto heavier =
+      parse("schema_version = 2\npreset = \"crazyflie\"\n" + body + "[vehicle]\nmass_kg = 0.0325\n", error);
   ASSERT_TRUE(heavier) << error;
   EXPECT_EQ(heavier->scenario.vehicle.mass_kg, 0.0325);
   EXPECT_EQ(heavier->scenario.vehicle.arm_m, cf->scenario.vehicle.arm_m);
@@ -280,7 +281,8 @@ TEST(CrazyflieNames, WithoutTheFirmwareACrazyflieNameSaysHowToBuildItIn) {
   const std::optional<std::string> why = set_controller_by_name(s, "cf-mellinger", '\'');
   ASSERT_TRUE(why);
   EXPECT_EQ(why->find('\n'), std::string::npos);
-  EXPECT_EQ(why->rfind("controller 'cf-mellinger': the Crazyflie firmware's controllers are not in this build", 0), 0u) << *why;
+  EXPECT_EQ(why->rfind("controller 'cf-mellinger': the Crazyflie firmware's controllers are not in this build", 0), 0u)
+      << *why;
   EXPECT_NE(why->find("-DFETCHCONTENT_SOURCE_DIR_CRAZYFLIE_FIRMWARE="), std::string::npos) << *why;
   EXPECT_NE(why->find("-DBIOQUAD_CRAZYFLIE=ON"), std::string::npos) << *why;
   EXPECT_TRUE(s.external_controller.empty());  // nothing changed
@@ -291,8 +293,9 @@ TEST(CrazyflieNames, WithoutTheFirmwareACrazyflieNameSaysHowToBuildItIn) {
   EXPECT_EQ(other->rfind("unknown controller 'pid' (one of: cb-smc", 0), 0u) << *other;
 
   std::string error;
-  const std::string file = "schema_version = 2\npreset = \"crazyflie\"\nduration_s = 1\n[reference]\nkind = \"hover\"\n"
-                           "p_W = [0, 0, 0]\n[controller]\nname = \"cf-pid\"\n";
+  const std::string file =
+      "schema_version = 2\npreset = \"crazyflie\"\nduration_s = 1\n[reference]\nkind = \"hover\"\n"
+      "p_W = [0, 0, 0]\n[controller]\nname = \"cf-pid\"\n";
   EXPECT_FALSE(parse(file, error));
   EXPECT_NE(error.find("controller.name: controller \"cf-pid\": the Crazyflie firmware's"), std::string::npos) << error;
 

@@ -26,9 +26,21 @@ class OotGains : public ::testing::Environment {
 const auto* const oot_gains = ::testing::AddGlobalTestEnvironment(new OotGains);
 double deg(double rad) { return rad * 180 / kPi; }
 
-Mat3<double> rz(double a) { Mat3<double> m; m << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1; return m; }
-Mat3<double> ry(double a) { Mat3<double> m; m << std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a); return m; }
-Mat3<double> rx(double a) { Mat3<double> m; m << 1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a); return m; }
+Mat3<double> rz(double a) {
+  Mat3<double> m;
+  m << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1;
+  return m;
+}
+Mat3<double> ry(double a) {
+  Mat3<double> m;
+  m << std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a);
+  return m;
+}
+Mat3<double> rx(double a) {
+  Mat3<double> m;
+  m << 1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a);
+  return m;
+}
 
 PlantState<double> measured_state() {
   PlantState<double> m;
@@ -172,7 +184,8 @@ TEST(CrazyflieStabilizer, EveryFirmwareControllerHoldsAHover) {
     const std::vector<Vec3<double>> p = fly(s, c.controller, r);
     EXPECT_EQ(r.status, RunStatus::complete) << r.fault;
     double worst_after_4s = 0;
-    for (std::size_t k = 4000; k < p.size(); ++k) worst_after_4s = std::max(worst_after_4s, (p[k] - Vec3<double>(0, 0, 1)).norm());
+    for (std::size_t k = 4000; k < p.size(); ++k)
+      worst_after_4s = std::max(worst_after_4s, (p[k] - Vec3<double>(0, 0, 1)).norm());
     EXPECT_LT(worst_after_4s, 0.05);
   }
 }

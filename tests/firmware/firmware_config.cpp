@@ -73,7 +73,8 @@ int main() {
   for (int k = 0; k < 1000; ++k) {
     const PlantState<float> dx =
         derivative_in_air(firmware.vehicle, plant_allocation, aero, x, last_u, Vec3<float>(1.0f, 0.0f, 0.0f));
-    const ImuSample<float> imu{x.w_B, rotation_W_B(x.attitude()).transpose() * (dx.v_W + Vec3<float>(0.0f, 0.0f, 9.81f))};
+    const ImuSample<float> imu{x.w_B,
+                               rotation_W_B(x.attitude()).transpose() * (dx.v_W + Vec3<float>(0.0f, 0.0f, 9.81f))};
     if (est.predict(imu, h) != StepResult::ok) ++failures;
     if (k % 20 == 0) {
       PositionSample<float> z;

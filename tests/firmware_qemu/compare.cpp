@@ -17,7 +17,8 @@
 int main(int argc, char** argv) {
   using namespace bioquad_replay;
   if (argc < 3) {
-    std::fprintf(stderr, "usage: %s <host_outputs.bin> <fw_outputs.bin> [--outer <bound>] [--inner <pair>=<bound>]...\n",
+    std::fprintf(stderr,
+                 "usage: %s <host_outputs.bin> <fw_outputs.bin> [--outer <bound>] [--inner <pair>=<bound>]...\n",
                  argv[0]);
     return 2;
   }
@@ -57,8 +58,9 @@ int main(int argc, char** argv) {
   }
   const long steps = long(hh.steps);
   std::printf("compare: %ld steps per pair, float (firmware) against double (host), same inputs\n", steps);
-  std::printf("  rel = max|diff| / range of the double signal (floored at 1e-3 full scale); rel_fs = max|diff| / full scale;\n"
-              "  rel_1ms = rel of 1 ms moving averages\n");
+  std::printf(
+      "  rel = max|diff| / range of the double signal (floored at 1e-3 full scale); rel_fs = max|diff| / full scale;\n"
+      "  rel_1ms = rel of 1 ms moving averages\n");
   bool ok = true;
   for (int p = 0; p < kPairs; ++p) {
     const std::string name = bioquad::controller_kinds[p].name;
@@ -94,17 +96,18 @@ int main(int argc, char** argv) {
                   d[c].rel_1ms, d[c].max_abs, d[c].range, d[c].worst_step, check.c_str());
     }
     ok = ok && pair_ok;
-    std::printf("result %s max_rel %.3g (%s) outer_max_rel %.3g (%s) inner_max_rel %.3g (%s) inner_max_rel_fs %.3g "
-                "status_mismatches %ld %s\n",
-                name.c_str(), d[worst].rel, kOutputNames[worst], d[worst_outer].rel, kOutputNames[worst_outer],
-                d[worst_inner].rel, kOutputNames[worst_inner],
-                [&] {
-                  double m = 0;
-                  for (int c = 0; c < kCompared; ++c)
-                    if (is_inner_loop(c)) m = std::max(m, d[c].rel_fs);
-                  return m;
-                }(),
-                status_mismatch, pair_ok ? "ok" : "FAIL");
+    std::printf(
+        "result %s max_rel %.3g (%s) outer_max_rel %.3g (%s) inner_max_rel %.3g (%s) inner_max_rel_fs %.3g "
+        "status_mismatches %ld %s\n",
+        name.c_str(), d[worst].rel, kOutputNames[worst], d[worst_outer].rel, kOutputNames[worst_outer],
+        d[worst_inner].rel, kOutputNames[worst_inner],
+        [&] {
+          double m = 0;
+          for (int c = 0; c < kCompared; ++c)
+            if (is_inner_loop(c)) m = std::max(m, d[c].rel_fs);
+          return m;
+        }(),
+        status_mismatch, pair_ok ? "ok" : "FAIL");
   }
   std::printf("\ncompare: %s\n", ok ? "all checks passed" : "SOME CHECKS FAILED");
   return ok ? 0 : 1;

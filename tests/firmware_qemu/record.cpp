@@ -67,7 +67,8 @@ int main(int argc, char** argv) {
   }
 
   // For the record: how much rounding the *inputs* to float alone changes bb-bsmc's double outputs.
-  const auto q = compare_run(closed_loop_outputs.data(), &outputs[std::size_t(kPairs - 1) * steps * kOutputFields], steps);
+  const auto q =
+      compare_run(closed_loop_outputs.data(), &outputs[std::size_t(kPairs - 1) * steps * kOutputFields], steps);
   double worst = 0;
   int worst_c = 0;
   for (int c = 0; c < kCompared; ++c)
@@ -109,10 +110,11 @@ int main(int argc, char** argv) {
       // float_torque_smooth() (presets.hpp) is the rule test_float_smoothness holds float to: a pair outside
       // it is flagged, since its float torque is not expected to be as smooth as the double one.
       const bool admitted = float_torque_smooth(controller_kinds[p].kind, preset.control_rate_hz);
-      std::printf("record: closed loop 2 s, float vs double controller, %-8s %s max |p_float - p_double| %.3g m, "
-                  "torque total variation %.3g (double) vs %.3g (float) N m%s\n",
-                  controller_kinds[p].name, ok ? "ok" : "REJECTED", max_dp, tv_d, tv_f,
-                  admitted ? "" : " [float outside float_torque_smooth() at this rate: use double or the firmware preset]");
+      std::printf(
+          "record: closed loop 2 s, float vs double controller, %-8s %s max |p_float - p_double| %.3g m, "
+          "torque total variation %.3g (double) vs %.3g (float) N m%s\n",
+          controller_kinds[p].name, ok ? "ok" : "REJECTED", max_dp, tv_d, tv_f,
+          admitted ? "" : " [float outside float_torque_smooth() at this rate: use double or the firmware preset]");
     }
   }
 

@@ -30,12 +30,11 @@ inline ReplayHeader make_header(std::uint32_t steps, float dt_s) {
   return h;
 }
 
-template <typename T>
-bool write_file(const std::string& path, const ReplayHeader& h, const std::vector<T>& data) {
+template <typename T> bool write_file(const std::string& path, const ReplayHeader& h, const std::vector<T>& data) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (f == nullptr) return false;
-  const bool ok = std::fwrite(&h, sizeof(h), 1, f) == 1 &&
-                  std::fwrite(data.data(), sizeof(T), data.size(), f) == data.size();
+  const bool ok =
+      std::fwrite(&h, sizeof(h), 1, f) == 1 && std::fwrite(data.data(), sizeof(T), data.size(), f) == data.size();
   return std::fclose(f) == 0 && ok;
 }
 
@@ -45,11 +44,13 @@ std::string read_file(const std::string& path, ReplayHeader& h, std::vector<T>& 
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (f == nullptr) return "cannot open " + path;
   std::string err;
-  if (std::fread(&h, sizeof(h), 1, f) != 1 || std::memcmp(h.magic, kMagic, sizeof(kMagic)) != 0 || h.version != kVersion ||
-      h.input_fields != kInputFields || h.output_fields != kOutputFields || h.pairs != std::uint32_t(kPairs)) {
+  if (std::fread(&h, sizeof(h), 1, f) != 1 || std::memcmp(h.magic, kMagic, sizeof(kMagic)) != 0 ||
+      h.version != kVersion || h.input_fields != kInputFields || h.output_fields != kOutputFields ||
+      h.pairs != std::uint32_t(kPairs)) {
     err = path + ": not a replay file of version " + std::to_string(kVersion);
   } else {
-    const std::size_t n = outputs ? std::size_t(h.pairs) * h.steps * kOutputFields : std::size_t(h.steps) * kInputFields;
+    const std::size_t n =
+        outputs ? std::size_t(h.pairs) * h.steps * kOutputFields : std::size_t(h.steps) * kInputFields;
     data.resize(n);
     if (std::fread(data.data(), sizeof(T), n, f) != n) err = path + ": truncated";
     else if (std::fgetc(f) != EOF) err = path + ": trailing bytes";

@@ -104,8 +104,11 @@ TEST(Batch, DisturbanceStepsOnTheControlGridAreTheSingleDroneSimulators) {
   for (std::size_t i = 0; i < flights.size(); ++i) {
     const Single want = single(flights[i]);
     // THEN the metrics after the step at 20 s agree as well
-    ASSERT_TRUE(want.metrics.rms_position_error_after_transient_m && runs[i].metrics.rms_position_error_after_transient_m);
-    EXPECT_LE(relative(*runs[i].metrics.rms_position_error_after_transient_m, *want.metrics.rms_position_error_after_transient_m), 1e-9);
+    ASSERT_TRUE(want.metrics.rms_position_error_after_transient_m &&
+                runs[i].metrics.rms_position_error_after_transient_m);
+    EXPECT_LE(relative(*runs[i].metrics.rms_position_error_after_transient_m,
+                       *want.metrics.rms_position_error_after_transient_m),
+              1e-9);
     EXPECT_LE(relative(runs[i].metrics.rms_position_error_m, want.metrics.rms_position_error_m), 1e-9);
   }
   // and a step between two samples is refused (the engine holds inputs over whole periods)
@@ -133,7 +136,8 @@ TEST(Batch, EachDroneHasItsOwnNoiseStreamTheSingleDroneSimulatorsOne) {
   }
   // and another seed gives another flight
   flights[0].noise->seed = 999;
-  EXPECT_GT(relative(run_batch({flights[0]})[0].metrics.torque_effort_N2m2s, runs[0].metrics.torque_effort_N2m2s), 1e-6);
+  EXPECT_GT(relative(run_batch({flights[0]})[0].metrics.torque_effort_N2m2s, runs[0].metrics.torque_effort_N2m2s),
+            1e-6);
 }
 
 TEST(Batch, Dopri5AtAFixedStepIsTheSingleDroneSimulatorsAdaptiveDopri5ToItsTolerance) {

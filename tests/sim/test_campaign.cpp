@@ -117,8 +117,8 @@ TEST(Campaign, DistributionsStayInTheirSupportWithTheirMoments) {
     choices.insert(f.values[7]);
     sum_mass += f.values[0];
   }
-  EXPECT_NEAR(sum_mass / n / m0, 1.0, 0.01);       // uniform on [-0.2, 0.2] relative: mean 1
-  EXPECT_NEAR(sum_factor / (3 * n), 1.0, 0.005);    // symmetric truncation: mean 1
+  EXPECT_NEAR(sum_mass / n / m0, 1.0, 0.01);      // uniform on [-0.2, 0.2] relative: mean 1
+  EXPECT_NEAR(sum_factor / (3 * n), 1.0, 0.005);  // symmetric truncation: mean 1
   EXPECT_EQ(choices, (std::set<double>{-8, -7.5}));
 }
 
@@ -259,7 +259,8 @@ TEST(Campaign, PassCriteriaAndFaultsDecideThePass) {
 TEST(Campaign, TheRerunCommandNamesEverySampledValue) {
   const Campaign c = parse(base_text);
   const std::string cmd = rerun_command(c, sample_flight(c, 4), 1);
-  EXPECT_EQ(cmd.rfind("bioquad_sim --scenario disturbed --controller cb-fbsmc --rate 500 --duration 0.5", 0), 0u) << cmd;
+  EXPECT_EQ(cmd.rfind("bioquad_sim --scenario disturbed --controller cb-fbsmc --rate 500 --duration 0.5", 0), 0u)
+      << cmd;
   EXPECT_NE(cmd.find("--set vehicle.inertia_kgm2[2]="), std::string::npos);
   EXPECT_NE(cmd.find("--integrator rk4 --substeps 1"), std::string::npos);
   EXPECT_NE(cmd.find("--seed " + std::to_string(sample_flight(c, 4).noise_seed)), std::string::npos);
@@ -278,23 +279,41 @@ TEST(CampaignFile, ErrorsNameFileLineColumnAndKey) {
             "t.toml:11:16: vary[0].distribution: its values [-0.09, 0.216] leave the valid range of vehicle.mass_kg, "
             "(0, inf)");
   EXPECT_EQ(error_of(with("flights = 20", "flights = 0")), "t.toml:4:11: flights: must be in [1, 2^40] (got 0)");
-  EXPECT_EQ(error_of(with("seed = 7", "seed = -1")), "t.toml:5:8: seed: must be a whole number in [0, 2^63 - 1] (got -1)");
+  EXPECT_EQ(error_of(with("seed = 7", "seed = -1")),
+            "t.toml:5:8: seed: must be a whole number in [0, 2^63 - 1] (got -1)");
   EXPECT_EQ(error_of(with("seed = 7", "seed = 9223372036854775808")),
             "t.toml:5:8: seed: must be a whole number in [0, 2^63 - 1] (got 9223372036854775808)");
   EXPECT_EQ(error_of(with("max = 0.2\napply", "max = 99999999999999999999\napply")),
-            "t.toml:13:7: vary[0].max: 99999999999999999999 is not a TOML integer (they are signed 64-bit: [-2^63, 2^63 - 1])");
-  EXPECT_EQ(error_of(with("\"cb-fbsmc\"", "\"cb-pid\"")).rfind("t.toml:8:28: controllers: unknown controller \"cb-pid\"", 0), 0u);
-  EXPECT_EQ(error_of(with("seed = 7", "seed = 7\nfrobnicate = 1")).rfind("t.toml:6:14: frobnicate: unknown key (the top level knows: schema_version, name, scenario, flights, seed,", 0), 0u);
+            "t.toml:13:7: vary[0].max: 99999999999999999999 is not a TOML integer (they are signed 64-bit: [-2^63, "
+            "2^63 - 1])");
+  EXPECT_EQ(
+      error_of(with("\"cb-fbsmc\"", "\"cb-pid\"")).rfind("t.toml:8:28: controllers: unknown controller \"cb-pid\"", 0),
+      0u);
+  EXPECT_EQ(error_of(with("seed = 7", "seed = 7\nfrobnicate = 1"))
+                .rfind("t.toml:6:14: frobnicate: unknown key (the top level knows: schema_version, name, scenario, "
+                       "flights, seed,",
+                       0),
+            0u);
   EXPECT_EQ(error_of(with("schema_version = 1", "schema_version = 2")),
             "t.toml:1:18: schema_version: this bioquad_campaign reads schema version 1, not 2");
-  EXPECT_EQ(error_of(with("distribution = \"uniform\"", "distribution = \"gamma\"")).rfind("t.toml:11:16: vary[0].distribution: must be one of", 0), 0u);
+  EXPECT_EQ(error_of(with("distribution = \"uniform\"", "distribution = \"gamma\""))
+                .rfind("t.toml:11:16: vary[0].distribution: must be one of", 0),
+            0u);
   EXPECT_EQ(error_of(with("min = 1e-4", "min = -1e-4")),
             "t.toml:26:7: vary[2].min: must be > 0 for a log-uniform distribution (got -0.0001)");
-  EXPECT_EQ(error_of(with("{ max = 9 }", "{ max = 9, typo = 1 }")), "t.toml:33:42: pass.max_position_error_m.typo: unknown key ([pass.max_position_error_m] knows: max, min)");
-  EXPECT_EQ(error_of(with("max_position_error_m", "max_positon_error_m")).rfind("t.toml:33:23: pass.max_positon_error_m: unknown metric", 0), 0u);
-  EXPECT_EQ(error_of(with("scenario = \"disturbed\"", "scenario = \"windy\"")).rfind("t.toml:3:12: scenario: unknown scenario \"windy\"", 0), 0u);
-  EXPECT_EQ(error_of(with("control_rate_hz = 500", "control_rate_hz = 250")).rfind("t.toml:8:15: controllers: with bb-fbsmc: log_rate_hz: ", 0), 0u);
-  EXPECT_EQ(error_of("schema_version = 1\nname = \"x\xc3\xa9\"\n"), "t.toml:2:10: a non-ASCII character: campaign files are ASCII (docs/campaign.md)");
+  EXPECT_EQ(error_of(with("{ max = 9 }", "{ max = 9, typo = 1 }")),
+            "t.toml:33:42: pass.max_position_error_m.typo: unknown key ([pass.max_position_error_m] knows: max, min)");
+  EXPECT_EQ(error_of(with("max_position_error_m", "max_positon_error_m"))
+                .rfind("t.toml:33:23: pass.max_positon_error_m: unknown metric", 0),
+            0u);
+  EXPECT_EQ(error_of(with("scenario = \"disturbed\"", "scenario = \"windy\""))
+                .rfind("t.toml:3:12: scenario: unknown scenario \"windy\"", 0),
+            0u);
+  EXPECT_EQ(error_of(with("control_rate_hz = 500", "control_rate_hz = 250"))
+                .rfind("t.toml:8:15: controllers: with bb-fbsmc: log_rate_hz: ", 0),
+            0u);
+  EXPECT_EQ(error_of("schema_version = 1\nname = \"x\xc3\xa9\"\n"),
+            "t.toml:2:10: a non-ASCII character: campaign files are ASCII (docs/campaign.md)");
 }
 
 // Each of these was accepted and flew something else than its row says (a column with a value not flown,
@@ -327,10 +346,11 @@ TEST(CampaignFile, RefusesWhatWouldNotFlyAsWritten) {
   EXPECT_EQ(error_of(vary("key = \"initial_state.euler\"\ndistribution = \"uniform\"\nmin = -1e308\nmax = 1e308\n")),
             "t.toml:38:7: vary[4].max: max - min must be a finite number (1e+308 - -1e+308)");
   // a relative value of a limit the base scenario does not set was relative to 0
-  EXPECT_EQ(error_of(vary("key = \"limits.saturation_max_s\"\ndistribution = \"uniform\"\nmin = 0\nmax = 0.1\n"
-                          "apply = \"relative\"\n")),
-            "t.toml:39:9: vary[4].apply: \"relative\" needs the base scenario's value, and limits.saturation_max_s is not "
-            "set there (use \"absolute\")");
+  EXPECT_EQ(
+      error_of(vary("key = \"limits.saturation_max_s\"\ndistribution = \"uniform\"\nmin = 0\nmax = 0.1\n"
+                    "apply = \"relative\"\n")),
+      "t.toml:39:9: vary[4].apply: \"relative\" needs the base scenario's value, and limits.saturation_max_s is not "
+      "set there (use \"absolute\")");
   // no flight could pass
   EXPECT_EQ(error_of(std::string(base_text) + "rms_position_error_m = { min = 2, max = 1 }\n"),
             "t.toml:34:32: pass.rms_position_error_m.min: must be <= max (2 > 1): no flight could pass");
@@ -461,8 +481,9 @@ TEST(Campaign, FlightSeedsDoNotDependOnThreadsOrShards) {
   // controller list and another [[vary]], has the same seeds
   std::string text = turbulent_campaign;
   text.replace(text.find("[\"bb-fbsmc\", \"cb-fbsmc\"]"), 24, "[\"cb-fbsmc\"]");
-  const Campaign fewer = turbulent(text + "[[vary]]\nkey = \"drag.body_drag_kgpm\"\ndistribution = \"uniform\"\n"
-                                          "min = 0\nmax = 0.01\n");
+  const Campaign fewer = turbulent(text +
+                                   "[[vary]]\nkey = \"drag.body_drag_kgpm\"\ndistribution = \"uniform\"\n"
+                                   "min = 0\nmax = 0.01\n");
   const FlightSample f = sample_flight(c, 3), g = sample_flight(fewer, 3);
   EXPECT_EQ(f.noise_seed, g.noise_seed);
   EXPECT_EQ(f.wind_seed, g.wind_seed);

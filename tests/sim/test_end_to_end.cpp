@@ -56,12 +56,28 @@ fs::path SimEndToEnd::dir;
 
 void expect_schema(const CsvFile& f, const std::string& scenario, double duration_s, double log_rate_hz) {
   EXPECT_EQ(f.header, required_columns);
-  for (const char* key : {"bioquad_version", "scenario", "controller", "control_rate_hz", "log_rate_hz", "rtol",
-                          "atol", "duration_s", "integrator", "disturbance.force_W", "disturbance.torque_B", "reference", "initial_state.p_W",
-                          "vehicle.mass_kg", "vehicle.inertia_kgm2", "vehicle.rotor_speed_max_radps",
-                          "controller.model.mass_kg", "controller.position.k_P",
+  for (const char* key : {"bioquad_version",
+                          "scenario",
+                          "controller",
+                          "control_rate_hz",
+                          "log_rate_hz",
+                          "rtol",
+                          "atol",
+                          "duration_s",
+                          "integrator",
+                          "disturbance.force_W",
+                          "disturbance.torque_B",
+                          "reference",
+                          "initial_state.p_W",
+                          "vehicle.mass_kg",
+                          "vehicle.inertia_kgm2",
+                          "vehicle.rotor_speed_max_radps",
+                          "controller.model.mass_kg",
+                          "controller.position.k_P",
                           "controller.position.velocity_filter.B",
-                          "controller.angle.k_Theta", "controller.rate.bsmc.filter.A", "controller.rate.fbsmc.filter.A"})
+                          "controller.angle.k_Theta",
+                          "controller.rate.bsmc.filter.A",
+                          "controller.rate.fbsmc.filter.A"})
     EXPECT_EQ(f.meta.count(key), 1u) << key;
   EXPECT_EQ(f.meta.at("bioquad_version"), BIOQUAD_VERSION_STRING);
   EXPECT_EQ(f.meta.at("scenario"), scenario);

@@ -26,7 +26,8 @@ void expect_same(const Disturbance& d, HeldDisturbance& held, double t) {
   held.seek(t);
   const Vec3<double> expected = d.held_at(t), got = held.held();
   for (int i = 0; i < 3; ++i)
-    EXPECT_TRUE(same_bits(expected[i], got[i])) << "t = " << t << ", axis " << i << ": " << expected[i] << " vs " << got[i];
+    EXPECT_TRUE(same_bits(expected[i], got[i]))
+        << "t = " << t << ", axis " << i << ": " << expected[i] << " vs " << got[i];
   EXPECT_TRUE(same_bits(d.next_breakpoint_after(t), held.next_breakpoint()))
       << "t = " << t << ": " << d.next_breakpoint_after(t) << " vs " << held.next_breakpoint();
 }
@@ -87,7 +88,8 @@ TEST(HeldDisturbance, StepsOutOfOrderAreScannedAsHeldAtScansThem) {
 void expect_same_smooth(const Disturbance& d, const SmoothDisturbance& smooth, double t) {
   const Vec3<double> expected = d.smooth_at(t), got = smooth.at(t);
   for (int i = 0; i < 3; ++i)
-    EXPECT_TRUE(same_bits(expected[i], got[i])) << "t = " << t << ", axis " << i << ": " << expected[i] << " vs " << got[i];
+    EXPECT_TRUE(same_bits(expected[i], got[i]))
+        << "t = " << t << ", axis " << i << ": " << expected[i] << " vs " << got[i];
 }
 
 TEST(SmoothDisturbance, GustWindowIsSmoothAtBitForBit) {

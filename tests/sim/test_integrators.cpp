@@ -111,7 +111,8 @@ TEST_P(RungeKutta, MotorLagStatesFollowTheExactFirstOrderResponse) {
   double moved = 0;
   for (std::size_t k = 0; k + 1 < rec.samples.size(); ++k) {
     const Recorded& a = rec.samples[k];
-    const Vec4<double> c = a.command.cwiseMax(s.vehicle.rotor_speed_min_radps).cwiseMin(s.vehicle.rotor_speed_max_radps);
+    const Vec4<double> c =
+        a.command.cwiseMax(s.vehicle.rotor_speed_min_radps).cwiseMin(s.vehicle.rotor_speed_max_radps);
     const Vec4<double> expected = c + (a.rotors - c) * decay;
     // RK4 at h = dt matches exp(-h/tau) to (h/tau)^5/120 relative: 2.6e-9 of the rotors' change here.
     EXPECT_LT((rec.samples[k + 1].rotors - expected).cwiseAbs().maxCoeff(), 1e-5) << k;

@@ -16,7 +16,7 @@ namespace {
 using bioquad::Vec3;
 using namespace bioquad::sim;
 
-constexpr double dt = 0.1;   // control period [s]
+constexpr double dt = 0.1;    // control period [s]
 constexpr long long n = 300;  // samples k = 0 .. 300, t = 0 .. 30 s
 
 /// The synthetic run: reference at rest at the origin, the vehicle displaced along x.
@@ -66,7 +66,8 @@ Metrics run_synthetic(const MetricsConfig& c = config()) {
   SyntheticRun run;
   for (long long k = 0; k <= n; ++k) {
     run.set(k);
-    EXPECT_TRUE(acc.on_sample({k, double(k) / 10, run.ref, run.x, run.x, run.u, run.dv, run.dtau, run.u.mixer.rotor_speed_radps, run.wind}));
+    EXPECT_TRUE(acc.on_sample(
+        {k, double(k) / 10, run.ref, run.x, run.x, run.u, run.dv, run.dtau, run.u.mixer.rotor_speed_radps, run.wind}));
   }
   return acc.result();
 }
@@ -139,7 +140,8 @@ TEST(SimMetrics, ShortRunHasNoAfterTransientValues) {
   SyntheticRun run;
   for (long long k = 0; k <= 50; ++k) {
     run.set(k);
-    acc.on_sample({k, double(k) / 10, run.ref, run.x, run.x, run.u, run.dv, run.dtau, run.u.mixer.rotor_speed_radps, run.wind});
+    acc.on_sample(
+        {k, double(k) / 10, run.ref, run.x, run.x, run.u, run.dv, run.dtau, run.u.mixer.rotor_speed_radps, run.wind});
   }
   const Metrics m = acc.result();
   EXPECT_FALSE(m.rms_position_error_after_transient_m);
@@ -171,7 +173,8 @@ TEST(SimMetrics, PeakTiltIsTheLeastCosTiltOfEverySample) {
   for (const Vec3<double>& euler : sweep_angles()) {
     run.set(0);
     run.x.euler = euler;
-    ASSERT_TRUE(acc.on_sample({k, double(k) / 10, run.ref, run.x, run.x, run.u, run.dv, run.dtau, run.u.mixer.rotor_speed_radps, run.wind}));
+    ASSERT_TRUE(acc.on_sample(
+        {k, double(k) / 10, run.ref, run.x, run.x, run.u, run.dv, run.dtau, run.u.mixer.rotor_speed_radps, run.wind}));
     ++k;
     least_cos = std::min(least_cos, std::clamp(std::cos(euler.x()) * std::cos(euler.y()), -1.0, 1.0));
   }
@@ -225,7 +228,8 @@ TEST(SimMetrics, NoSpuriousOverflowFarFromTheReference) {
       run.ref.p_W = -run.x.p_W;  // the difference is 2 s e: finite, its halves' norm is used
       run.ref.v_W *= s;
       run.u.position.v_c_W *= s;
-      acc.on_sample({k, double(k) / 10, run.ref, run.x, run.x, run.u, run.dv, run.dtau, run.u.mixer.rotor_speed_radps, run.wind});
+      acc.on_sample(
+          {k, double(k) / 10, run.ref, run.x, run.x, run.u, run.dv, run.dtau, run.u.mixer.rotor_speed_radps, run.wind});
     }
     const Metrics m = acc.result();
     const auto near = [](double got, double want) { return std::abs(got / want - 1) < 1e-13; };

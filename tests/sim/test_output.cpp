@@ -345,8 +345,8 @@ int status_of_writing_child_killed_by(int sig, const fs::path& dir, int writers,
       threads.emplace_back([w, &dir] {
         for (long i = 0;; ++i) {
           std::string error;
-          auto file = OutputFile::create((dir / ("out" + std::to_string(w) + "_" + std::to_string(i % 8))).string(),
-                                         error);
+          auto file =
+              OutputFile::create((dir / ("out" + std::to_string(w) + "_" + std::to_string(i % 8))).string(), error);
           if (!file) ::_exit(10);
           int err = 0;
           if (!write_all(file->fd(), "row\n", err)) ::_exit(11);

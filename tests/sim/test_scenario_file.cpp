@@ -45,7 +45,8 @@ std::string parse_error(const std::string& text) {
   return error;
 }
 
-const std::string hover_file = "schema_version = 2\nduration_s = 0.01\n[reference]\nkind = \"hover\"\np_W = [0, 0, 0]\n";
+const std::string hover_file =
+    "schema_version = 2\nduration_s = 0.01\n[reference]\nkind = \"hover\"\np_W = [0, 0, 0]\n";
 
 TEST(ScenarioFile, BuiltinsAreThePaperPresetOnThePaperHelix) {
   // GIVEN the scenarios as the simulator defined them in code before they became files
@@ -108,8 +109,9 @@ TEST(ScenarioFile, ErrorsNameTheLineOfTheKeyOrOfItsTable) {
 }
 
 TEST(ScenarioFile, TheLastWaypointMayMoveIfTheRunEndsThere) {
-  const std::string waypoints = "schema_version = 2\nduration_s = 2\n[reference]\nkind = \"waypoints\"\n"
-                                "waypoints = [{ t_s = 0, p_W = [0, 0, 0] }, { t_s = 2, p_W = [1, 0, 0], v_W = [1, 0, 0] }]\n";
+  const std::string waypoints =
+      "schema_version = 2\nduration_s = 2\n[reference]\nkind = \"waypoints\"\n"
+      "waypoints = [{ t_s = 0, p_W = [0, 0, 0] }, { t_s = 2, p_W = [1, 0, 0], v_W = [1, 0, 0] }]\n";
   EXPECT_TRUE(parse(waypoints).scenario.duration_s == 2);
 }
 
@@ -228,7 +230,7 @@ TEST(SimNoise, TheControllerSeesTheStatePlusNoiseOfTheGivenSigma) {
   for (std::size_t k = 0; k < a.state.size(); ++k) {
     const Vec3<double> e = a.measured[k].p_W - a.state[k].p_W;
     sum_sq += e.cwiseAbs2();
-    EXPECT_EQ(a.measured[k].v_W, a.state[k].v_W);  // no noise asked on velocity
+    EXPECT_EQ(a.measured[k].v_W, a.state[k].v_W);           // no noise asked on velocity
     EXPECT_EQ(a.measured[k].pack(), b.measured[k].pack());  // the same seed, the same run
   }
   const Vec3<double> sigma = (sum_sq / double(a.state.size())).cwiseSqrt();

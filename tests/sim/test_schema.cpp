@@ -1,6 +1,6 @@
-// The scenario schema (src/sim/scenario/include/bioquad/sim/schema_tables.hpp, schema.hpp): every member of every parameter struct has
-// a row in its table, the numeric key paths resolve as the contract says, and a complete scenario file
-// reads back as the scenario it was written from.
+// The scenario schema (src/sim/scenario/include/bioquad/sim/schema_tables.hpp, schema.hpp): every member of every
+// parameter struct has a row in its table, the numeric key paths resolve as the contract says, and a complete scenario
+// file reads back as the scenario it was written from.
 #include <gtest/gtest.h>
 
 #include <bioquad/sim/scenario_file.hpp>
@@ -226,10 +226,14 @@ TEST(Schema, SetNumericsIsSetNumericOneByOne) {
   Scenario a = *builtin_scenario("disturbed");
   a.disturbance.force_W.gusts.push_back({});
   Scenario b = a;
-  const std::vector<NumericSetting> settings = {
-      {"vehicle.mass_kg", 0, 0.25},           {"noise.position_m", 1, 0.002},  {"noise.rate_radps[2]", 0, 0.01},
-      {"motor.time_constant_s", 0, 0.03},     {"vehicle.inertia_kgm2", 2, 4e-4}, {"limits.tilt_max_rad", 0, 1.2},
-      {"disturbance.force_W.gusts[0].peak", 1, 0.5}, {"motor.time_constant_s", 0, 0.02}};
+  const std::vector<NumericSetting> settings = {{"vehicle.mass_kg", 0, 0.25},
+                                                {"noise.position_m", 1, 0.002},
+                                                {"noise.rate_radps[2]", 0, 0.01},
+                                                {"motor.time_constant_s", 0, 0.03},
+                                                {"vehicle.inertia_kgm2", 2, 4e-4},
+                                                {"limits.tilt_max_rad", 0, 1.2},
+                                                {"disturbance.force_W.gusts[0].peak", 1, 0.5},
+                                                {"motor.time_constant_s", 0, 0.02}};
   EXPECT_EQ(set_numerics(a, settings), settings.size());
   for (const NumericSetting& k : settings) ASSERT_TRUE(set_numeric(b, k.path, k.element, k.value)) << k.path;
   ASSERT_TRUE(a.motor);
@@ -244,9 +248,10 @@ TEST(Schema, SetNumericsIsSetNumericOneByOne) {
 
 TEST(Schema, WaypointsAreRebuiltWhenSet) {
   std::string error;
-  const auto loaded = parse_scenario("schema_version = 2\nduration_s = 4\n[reference]\nkind = \"waypoints\"\n"
-                                     "waypoints = [ { t_s = 0, p_W = [0, 0, 0] }, { t_s = 2, p_W = [1, 0, 0] } ]\n",
-                                     "w.toml", "w", error);
+  const auto loaded = parse_scenario(
+      "schema_version = 2\nduration_s = 4\n[reference]\nkind = \"waypoints\"\n"
+      "waypoints = [ { t_s = 0, p_W = [0, 0, 0] }, { t_s = 2, p_W = [1, 0, 0] } ]\n",
+      "w.toml", "w", error);
   ASSERT_TRUE(loaded) << error;
   Scenario s = loaded->scenario;
   ASSERT_TRUE(set_numeric(s, "reference.waypoints[1].p_W[0]", 0, 3));
@@ -263,13 +268,14 @@ TEST(Schema, RangesAreTheOnesValidateEnforces) {
   const auto starts = [](const std::string& path, const char* prefix) { return path.rfind(prefix, 0) == 0; };
   for (const KeyInfo& k : numeric_keys(base)) {
     if (k.path.compare(0, 6, "noise.") == 0 || k.path.compare(0, 6, "motor.") == 0) continue;  // absent here
-    if (k.path.compare(0, 7, "limits.") == 0 || k.path == "noise.seed") continue;             // unset
+    if (k.path.compare(0, 7, "limits.") == 0 || k.path == "noise.seed") continue;              // unset
     // a seed takes every value set_numeric can give it
     if (k.path.size() > 5 && k.path.compare(k.path.size() - 5, 5, ".seed") == 0) continue;
-    const bool sensors = starts(k.path, "imu.") || starts(k.path, "position_sensor.") ||
-                         starts(k.path, "estimator_gains.");
-    for (const double bad : {std::isfinite(k.lo) ? k.lo - (k.lo_open ? 0 : 1e-3 * (1 + std::abs(k.lo))) : -1e300 * 1e10,
-                             std::isfinite(k.hi) ? k.hi + (k.hi_open ? 0 : 1e-3 * (1 + std::abs(k.hi))) : 1e300 * 1e10}) {
+    const bool sensors =
+        starts(k.path, "imu.") || starts(k.path, "position_sensor.") || starts(k.path, "estimator_gains.");
+    for (const double bad :
+         {std::isfinite(k.lo) ? k.lo - (k.lo_open ? 0 : 1e-3 * (1 + std::abs(k.lo))) : -1e300 * 1e10,
+          std::isfinite(k.hi) ? k.hi + (k.hi_open ? 0 : 1e-3 * (1 + std::abs(k.hi))) : 1e300 * 1e10}) {
       Scenario s = sensors ? estimated : base;
       ASSERT_TRUE(set_numeric(s, k.path, 0, bad)) << k.path;
       const auto problem = validate(s);
@@ -324,11 +330,12 @@ std::optional<LoadedScenario> parse(const std::string& body, std::string& error)
 
 TEST(Schema, TheGainsOfEveryLawAreKeys) {
   std::string error;
-  const auto loaded = parse("[controller]\nname = \"px4\"\n[controller.px4_rate]\nk_p = [0.1, 0.2, 0.3]\n"
-                            "[controller.px4_position.limits]\nmax_tilt_rad = 0.5\n"
-                            "[controller.geometric_attitude]\ncommand_accel_feedforward = false\n"
-                            "[controller.bio_integral]\nobserver_rate_radps = [20, 20, 10]\n",
-                            error);
+  const auto loaded = parse(
+      "[controller]\nname = \"px4\"\n[controller.px4_rate]\nk_p = [0.1, 0.2, 0.3]\n"
+      "[controller.px4_position.limits]\nmax_tilt_rad = 0.5\n"
+      "[controller.geometric_attitude]\ncommand_accel_feedforward = false\n"
+      "[controller.bio_integral]\nobserver_rate_radps = [20, 20, 10]\n",
+      error);
   ASSERT_TRUE(loaded) << error;
   const ControllerParams<double>& c = loaded->scenario.controller;
   EXPECT_EQ(c.px4_rate.k_p, Vec3<double>(0.1, 0.2, 0.3));
@@ -475,7 +482,8 @@ TEST(Sections, ValidationNamesEachSectionsKey) {
     const std::string prefix = sec.prefix();
     std::optional<KeyInfo> target;
     for (const KeyInfo& k : numeric_keys(s))
-      if (!target && !k.whole && k.path.rfind(prefix, 0) == 0 && (prefix.empty() ? k.path.find('.') == std::string::npos : true))
+      if (!target && !k.whole && k.path.rfind(prefix, 0) == 0 &&
+          (prefix.empty() ? k.path.find('.') == std::string::npos : true))
         target = k;
     if (!target) continue;  // a section without a real-valued key (preset, estimator)
     ASSERT_TRUE(set_numeric(s, target->path, 0, std::nan(""))) << target->path;
@@ -513,12 +521,13 @@ TEST(Sections, TheCsvMetadataHoldsEverySectionTheRunReads) {
   for (const bool estimator : {false, true}) {
     std::string error;
     const auto loaded = parse_scenario(std::string("schema_version = 2\nduration_s = 1\n") +
-                                  (estimator ? "estimator = \"complementary\"\n" : "") +
-                                  "[reference]\nkind = \"hover\"\np_W = [0, 0, 0]\n[vehicle]\nmass_kg = 0.3\n[initial_state]\np_W = [0, 0, 0.5]\n"
-                                  "[limits]\naltitude_max_m = 100\n[motor]\ntime_constant_s = 0.02\n"
-                                  "[wind]\nmean_W = [1, 0, 0]\n[drag]\nbody_drag_kgpm = 0.01\n" +
-                                  (estimator ? "[imu]\nlatency_s = 0.001\n" : "[noise]\nseed = 3\n"),
-                              "t.toml", "t", error);
+                                           (estimator ? "estimator = \"complementary\"\n" : "") +
+                                           "[reference]\nkind = \"hover\"\np_W = [0, 0, 0]\n[vehicle]\nmass_kg = "
+                                           "0.3\n[initial_state]\np_W = [0, 0, 0.5]\n"
+                                           "[limits]\naltitude_max_m = 100\n[motor]\ntime_constant_s = 0.02\n"
+                                           "[wind]\nmean_W = [1, 0, 0]\n[drag]\nbody_drag_kgpm = 0.01\n" +
+                                           (estimator ? "[imu]\nlatency_s = 0.001\n" : "[noise]\nseed = 3\n"),
+                                       "t.toml", "t", error);
     ASSERT_TRUE(loaded) << error;
     const Scenario& s = loaded->scenario;
     const std::vector<std::string> lines = metadata_lines(s);
@@ -529,9 +538,11 @@ TEST(Sections, TheCsvMetadataHoldsEverySectionTheRunReads) {
     };
     Scenario copy = s;
     for (const schema::Section& sec : sections::of(copy)) {
-      if (sec.metadata_rank < 0 || (sec.read_by == schema::ReadBy::estimator && !estimator) || *sec.key == '\0') continue;
+      if (sec.metadata_rank < 0 || (sec.read_by == schema::ReadBy::estimator && !estimator) || *sec.key == '\0')
+        continue;
       bool found = false;
-      for (const std::string& l : lines) found = found || l.rfind(sec.prefix(), 0) == 0 || l.rfind(std::string(sec.key) + "=", 0) == 0;
+      for (const std::string& l : lines)
+        found = found || l.rfind(sec.prefix(), 0) == 0 || l.rfind(std::string(sec.key) + "=", 0) == 0;
       EXPECT_TRUE(found) << "[" << sec.key << "] is not in the CSV metadata";
     }
     for (const KeyInfo& k : numeric_keys(s)) {
@@ -569,8 +580,8 @@ TEST(Sections, TheCsvMetadataHoldsTheTablesOfThePairItFliesOnly) {
       {"px4-indi", {"px4_position", "indi"}},
       {"lee-indi", {"geometric_position", "indi"}},
   };
-  const std::set<std::string> beyond = {"bio_integral", "geometric_position", "geometric_attitude", "px4_position",
-                                        "px4_attitude", "px4_rate", "indi"};
+  const std::set<std::string> beyond = {
+      "bio_integral", "geometric_position", "geometric_attitude", "px4_position", "px4_attitude", "px4_rate", "indi"};
   for (const auto& [pair, tables] : expected) {
     Scenario s = default_scenario("p");
     s.duration_s = 1;
@@ -588,7 +599,9 @@ TEST(Sections, TheDocsNeedATableOfEverySection) {
   std::string doc;
   Scenario d = default_scenario("d");
   for (const schema::Section& sec : sections::of(d)) {
-    const std::string name = *sec.key == '\0' ? "top" : std::string(sec.key) == "reference" ? "reference.helix" : sec.key;
+    const std::string name = *sec.key == '\0'                      ? "top"
+                             : std::string(sec.key) == "reference" ? "reference.helix"
+                                                                   : sec.key;
     if (doc.find("<!-- schema:" + name + " -->") == std::string::npos)
       doc += "<!-- schema:" + name + " -->\n<!-- /schema -->\n";
   }

@@ -44,8 +44,8 @@ bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; 
 
 TEST(Mt19937_64, IsTheStandardLibrarysEngineForEverySeed) {
   // GIVEN seeds at the ends of the range and in between
-  for (std::uint64_t seed : {std::uint64_t(0), std::uint64_t(1), std::uint64_t(5489), std::uint64_t(0x123456789abcdefULL),
-                             (std::uint64_t(1) << 63) - 1, ~std::uint64_t(0)}) {
+  for (std::uint64_t seed : {std::uint64_t(0), std::uint64_t(1), std::uint64_t(5489),
+                             std::uint64_t(0x123456789abcdefULL), (std::uint64_t(1) << 63) - 1, ~std::uint64_t(0)}) {
     Mt19937_64 ours(seed);
     std::mt19937_64 reference(seed);
     // WHEN 5 states' worth of outputs are drawn one at a time THEN each is the standard engine's

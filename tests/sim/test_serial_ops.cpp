@@ -37,7 +37,9 @@ class SerialOps : public ::testing::Test {
     Real* d = NV_DATA_S(v);
     for (sunindextype i = 0; i < NV_LENGTH_S(v); ++i) {
       const double p = unit(rng);
-      d[i] = p < 0.05 && !nonzero ? Real(0) : p < 0.1 ? Real(1) : Real((unit(rng) < 0.5 ? -1 : 1) * std::pow(10.0, mag(rng)));
+      d[i] = p < 0.05 && !nonzero ? Real(0)
+             : p < 0.1            ? Real(1)
+                                  : Real((unit(rng) < 0.5 ? -1 : 1) * std::pow(10.0, mag(rng)));
     }
   }
   static void copy(N_Vector from, N_Vector to) {

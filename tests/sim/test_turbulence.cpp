@@ -112,7 +112,8 @@ TEST(Dryden, MeasuredSpectrumAndVarianceMatchTheModel) {
       for (std::size_t n = 0; n < N; ++n) a[n] = w[n] * (x[m * N + n][c] - mean);
       fft(a);
       // one-sided PSD per rad/s: 2 T / (N U) |X|^2 / (2 pi)
-      for (std::size_t k = 1; k <= N / 2; ++k) psd[k] += 2 * T / (double(N) * U) * std::norm(a[k]) / (2 * M_PI) / double(M);
+      for (std::size_t k = 1; k <= N / 2; ++k)
+        psd[k] += 2 * T / (double(N) * U) * std::norm(a[k]) / (2 * M_PI) / double(M);
     }
     const auto model = [&](double omega) {
       double sum = 0;
@@ -158,8 +159,8 @@ TEST(Dryden, DeterministicWithASeedAndInterpolated) {
   EXPECT_TRUE(differs);
   const auto& s = a.turbulence_samples();
   const double T = a.sample_period_s();
-  EXPECT_NEAR(a.at(5 * T).y(), 3 + s[5].x(), 1e-12);   // u along the mean wind (+y)
-  EXPECT_NEAR(a.at(5 * T).x(), -s[5].y(), 1e-12);      // v lateral: +90 deg from u, i.e. -x
+  EXPECT_NEAR(a.at(5 * T).y(), 3 + s[5].x(), 1e-12);  // u along the mean wind (+y)
+  EXPECT_NEAR(a.at(5 * T).x(), -s[5].y(), 1e-12);     // v lateral: +90 deg from u, i.e. -x
   EXPECT_NEAR(a.at(5 * T).z(), s[5].z(), 1e-12);
   EXPECT_NEAR(a.at(5.5 * T).z(), 0.5 * (s[5].z() + s[6].z()), 1e-12);
   EXPECT_EQ(a.airspeed_mps(), 3.0);

@@ -22,7 +22,8 @@ template <typename Scalar_> struct BioIntegralBackstepping {
     Scalar thrust_prev_N = Scalar(0);                         ///< thrust achieved at the previous step [N]
     Vec3<Scalar> thrust_axis_prev_W = Vec3<Scalar>::UnitZ();  ///< R e3 measured at the previous step
     bool has_prev = false;
-    Vec3<Scalar> applied_sum_W = Vec3<Scalar>::Zero();  ///< sum of T (R e3 at both ends) / 2 since the last position step [N]
+    Vec3<Scalar> applied_sum_W =
+        Vec3<Scalar>::Zero();  ///< sum of T (R e3 at both ends) / 2 since the last position step [N]
     unsigned applied_count = 0;
   };
   static constexpr const char* name = "bbi";

@@ -37,11 +37,11 @@ template <typename Scalar> struct IndiParams {
 };
 
 template <typename Scalar> struct IndiState {
-  Vec3<Scalar> w_prev_B = Vec3<Scalar>::Zero();      ///< measured rate at the previous step [rad/s]
-  Vec3<Scalar> dw_filtered_B = Vec3<Scalar>::Zero(); ///< dOmega_f/dt [rad/s^2]
-  Vec3<Scalar> tau_filtered_B = Vec3<Scalar>::Zero();///< tau_f [N m]
-  Vec3<Scalar> tau_applied_B = Vec3<Scalar>::Zero(); ///< u_0: the torque the rotors gave at the previous step [N m]
-  bool primed = false;                               ///< w_prev_B and tau_applied_B hold a step
+  Vec3<Scalar> w_prev_B = Vec3<Scalar>::Zero();        ///< measured rate at the previous step [rad/s]
+  Vec3<Scalar> dw_filtered_B = Vec3<Scalar>::Zero();   ///< dOmega_f/dt [rad/s^2]
+  Vec3<Scalar> tau_filtered_B = Vec3<Scalar>::Zero();  ///< tau_f [N m]
+  Vec3<Scalar> tau_applied_B = Vec3<Scalar>::Zero();   ///< u_0: the torque the rotors gave at the previous step [N m]
+  bool primed = false;                                 ///< w_prev_B and tau_applied_B hold a step
 };
 
 template <typename Scalar> struct IndiOutput {
@@ -93,8 +93,8 @@ template <typename Scalar_> struct Indi {
 
   template <class All> static Params params_of(const All& all) noexcept { return all.indi; }
 
-  static Scalar update(const Params& prm, const VehicleParams<Scalar>& model, const State& st, State& next,
-                       Held& held, const AttitudeInput<Scalar>& in, AttitudeOutput<Scalar>& out) noexcept {
+  static Scalar update(const Params& prm, const VehicleParams<Scalar>& model, const State& st, State& next, Held& held,
+                       const AttitudeInput<Scalar>& in, AttitudeOutput<Scalar>& out) noexcept {
     const Vec3<Scalar> e_att = indi_attitude_error(in.outer.R_c, in.measured.R_WB);
     if (in.attitude_ran) held.w_c_B = prm.k_att.cwiseProduct(e_att);
     IndiOutput<Scalar> o;

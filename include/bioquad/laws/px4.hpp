@@ -23,8 +23,7 @@ template <typename Scalar_> struct Px4Position {
                        OuterOutput<Scalar>& out) noexcept {
     next = st;
     Px4PositionOutput<Scalar> x;
-    const StepResult r =
-        px4_position_step(prm, model, next, ref.p_W, ref.v_W, ref.a_W, m.x.p_W, m.x.v_W, period_s, x);
+    const StepResult r = px4_position_step(prm, model, next, ref.p_W, ref.v_W, ref.a_W, m.x.p_W, m.x.v_W, period_s, x);
     PositionOutput<Scalar>& po = out.position;
     po.e_P = ref.p_W - m.x.p_W;
     po.v_c_W = x.v_c_W;
@@ -65,8 +64,8 @@ template <typename Scalar_> struct Px4Attitude {
 
   template <class All> static Params params_of(const All& all) noexcept { return {all.px4_attitude, all.px4_rate}; }
 
-  static Scalar update(const Params& prm, const VehicleParams<Scalar>& model, const State& st, State& next,
-                       Held& held, const AttitudeInput<Scalar>& in, AttitudeOutput<Scalar>& out) noexcept {
+  static Scalar update(const Params& prm, const VehicleParams<Scalar>& model, const State& st, State& next, Held& held,
+                       const AttitudeInput<Scalar>& in, AttitudeOutput<Scalar>& out) noexcept {
     if (in.attitude_ran) held.w_c_B = px4_attitude_step(prm.attitude, in.outer.R_c, in.measured.R_WB).w_c_B;
     out.w_c_B = held.w_c_B;
     next = st;

@@ -34,8 +34,8 @@ template <typename Scalar_, RateLaw Law> struct SlidingMode {
 
   template <class All> static Params params_of(const All& all) noexcept { return {all.angle, all.rate}; }
 
-  static Scalar update(const Params& prm, const VehicleParams<Scalar>& model, const State& st, State& next,
-                       Held& held, const AttitudeInput<Scalar>& in, AttitudeOutput<Scalar>& out) noexcept {
+  static Scalar update(const Params& prm, const VehicleParams<Scalar>& model, const State& st, State& next, Held& held,
+                       const AttitudeInput<Scalar>& in, AttitudeOutput<Scalar>& out) noexcept {
     const PlantState<Scalar>& x = in.measured.x;
     next.angle = st.angle;
     if (in.attitude_ran) {

@@ -68,9 +68,9 @@ struct HeldSteps {
 
 /// Drones that can share a lane group: one pair, rate, length, step and code paths.
 bool same_group(const Scenario& a, const Scenario& b) {
-  return a.kind == b.kind && a.method == b.method && a.control_rate_hz == b.control_rate_hz && a.duration_s == b.duration_s &&
-         a.substeps == b.substeps && same_paths(a.controller.position, b.controller.position) &&
-         same_paths(a.controller.angle, b.controller.angle);
+  return a.kind == b.kind && a.method == b.method && a.control_rate_hz == b.control_rate_hz &&
+         a.duration_s == b.duration_s && a.substeps == b.substeps &&
+         same_paths(a.controller.position, b.controller.position) && same_paths(a.controller.angle, b.controller.angle);
 }
 
 /// The plant's rotor limits, as the single-drone simulator applies them to a command.
@@ -91,7 +91,8 @@ PlantState<L> dopri5_step(const VehicleParams<L>& v, const RotorAllocation<L>& m
   const Packed k2 = f(y + c(1.0 / 5) * k1);
   const Packed k3 = f(y + c(3.0 / 40) * k1 + c(9.0 / 40) * k2);
   const Packed k4 = f(y + c(44.0 / 45) * k1 + c(-56.0 / 15) * k2 + c(32.0 / 9) * k3);
-  const Packed k5 = f(y + c(19372.0 / 6561) * k1 + c(-25360.0 / 2187) * k2 + c(64448.0 / 6561) * k3 + c(-212.0 / 729) * k4);
+  const Packed k5 =
+      f(y + c(19372.0 / 6561) * k1 + c(-25360.0 / 2187) * k2 + c(64448.0 / 6561) * k3 + c(-212.0 / 729) * k4);
   const Packed k6 = f(y + c(9017.0 / 3168) * k1 + c(-355.0 / 33) * k2 + c(46732.0 / 5247) * k3 + c(49.0 / 176) * k4 +
                       c(-5103.0 / 18656) * k5);
   return PlantState<L>::unpack(y + c(35.0 / 384) * k1 + c(500.0 / 1113) * k3 + c(125.0 / 192) * k4 +
@@ -104,7 +105,8 @@ PlantState<L> integrate(Method method, const VehicleParams<L>& v, const RotorAll
                         const PlantState<L>& x, const PlantInput<L>& u, double t0, double t1, int steps) {
   const double h = (t1 - t0) / double(steps);
   PlantState<L> y = x;
-  for (int i = 0; i < steps; ++i) y = method == Method::dopri5 ? dopri5_step(v, mixer, y, u, h) : rk4_step(v, mixer, y, u, L(h));
+  for (int i = 0; i < steps; ++i)
+    y = method == Method::dopri5 ? dopri5_step(v, mixer, y, u, h) : rk4_step(v, mixer, y, u, L(h));
   return y;
 }
 
@@ -169,8 +171,8 @@ struct LaneMetrics {
     }
     const M within = e <= L(config.settle_radius_m);
     first_within = select(live && within && first_within < L(0), L(t), first_within);
-    settled_within = select(live, select(within, select(settled_within < L(0), L(t), settled_within), L(-1)),
-                            settled_within);
+    settled_within =
+        select(live, select(within, select(settled_within < L(0), L(t), settled_within), L(-1)), settled_within);
     // velocity command and attitude
     const Vec3<L>& v_c = u.position.v_c_W;
     peak_v_c = select(live, max(peak_v_c, v_c.norm()), peak_v_c);
@@ -181,8 +183,8 @@ struct LaneMetrics {
     for (int a = 0; a < 3; ++a) v_c_prev[a] = select(live, v_c[a], v_c_prev[a]);
     // tilt: metrics.cpp's tilt_above_minimum() lane-wise, the cosines only in the lanes it leaves
     const L phi2 = x.euler.x() * x.euler.x(), theta2 = x.euler.y() * x.euler.y();
-    const M above = phi2 <= L(2) && theta2 <= L(2) &&
-                    (L(1) - phi2 / L(2)) * (L(1) - theta2 / L(2)) - L(1e-12) > min_cos_tilt;
+    const M above =
+        phi2 <= L(2) && theta2 <= L(2) && (L(1) - phi2 / L(2)) * (L(1) - theta2 / L(2)) - L(1e-12) > min_cos_tilt;
     if (any(live && !above))
       for (int i = 0; i < W; ++i)
         if (live[i] && !above[i]) {
@@ -207,7 +209,8 @@ struct LaneMetrics {
     energy = select(later, energy + pending_power * h, energy);
     time_rotor_limits = select(later && pending_at_limit, time_rotor_limits + h, time_rotor_limits);
     time_tilt_limit = select(later && pending_tilt_limited, time_tilt_limit + h, time_tilt_limit);
-    time_position_integral = select(later && pending_position_integral, time_position_integral + h, time_position_integral);
+    time_position_integral =
+        select(later && pending_position_integral, time_position_integral + h, time_position_integral);
     time_rate_integral = select(later && pending_rate_integral, time_rate_integral + h, time_rate_integral);
     // this sample's cost rates (MetricsAccumulator::interval_cost)
     const Vec4<L>& w = u.mixer.rotor_speed_radps;
@@ -265,7 +268,8 @@ struct LaneLimits {
     if (l.altitude_min_m) z_min.set(i, *l.altitude_min_m);
     if (l.altitude_max_m) z_max.set(i, *l.altitude_max_m);
     // check_state_limits: inside when phi^2 + theta^2 <= (limit - 1e-6)^2 (and the limit above 1e-6)
-    if (l.tilt_max_rad) tilt_sq.set(i, *l.tilt_max_rad > 1e-6 ? (*l.tilt_max_rad - 1e-6) * (*l.tilt_max_rad - 1e-6) : -1.0);
+    if (l.tilt_max_rad)
+      tilt_sq.set(i, *l.tilt_max_rad > 1e-6 ? (*l.tilt_max_rad - 1e-6) * (*l.tilt_max_rad - 1e-6) : -1.0);
     if (l.tracking_error_max_m) e_max.set(i, *l.tracking_error_max_m * (1 - 1e-12));
   }
 };
@@ -420,7 +424,8 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
     const M ok = pair.update(ref, *given, L(dt));
     if (!all(ok || !live))
       for (int i = 0; i < n; ++i)
-        if (live[i] && !ok[i]) stop(i, Fault::controller_rejected, t, "the controller rejected its input", get_lane(x, i));
+        if (live[i] && !ok[i])
+          stop(i, Fault::controller_rejected, t, "the controller rejected its input", get_lane(x, i));
     const CascadeOutput<L>& u = pair.output();
     const Vec4<L> command = within_limits(u.mixer.rotor_speed_radps, plant);
     for (int i = 0; i < n; ++i)
@@ -462,8 +467,10 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
       if (saturation[i] && live[i]) {
         CascadeOutput<double> ui;
         ui.mixer.rotor_speed_radps = get_lane(u.mixer.rotor_speed_radps, i);
-        ui.mixer.saturation = {u.mixer.saturation.yaw[i], u.mixer.saturation.thrust[i], u.mixer.saturation.roll_pitch[i]};
-        if (const std::optional<LimitBreach> b = saturation[i]->update(t, ui)) stop(i, b->cause, t, b->what, get_lane(x, i));
+        ui.mixer.saturation = {u.mixer.saturation.yaw[i], u.mixer.saturation.thrust[i],
+                               u.mixer.saturation.roll_pitch[i]};
+        if (const std::optional<LimitBreach> b = saturation[i]->update(t, ui))
+          stop(i, b->cause, t, b->what, get_lane(x, i));
       }
     if (k == steps) break;
     const double t1 = double(k + 1) / rate;
@@ -479,8 +486,7 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
     if (!all(finite || !live) || any(near_singular && live))
       for (int i = 0; i < n; ++i) {
         if (!live[i]) continue;
-        if (!finite[i])
-          stop(i, Fault::non_finite_state, t1, "the state is not finite", get_lane(x, i));
+        if (!finite[i]) stop(i, Fault::non_finite_state, t1, "the state is not finite", get_lane(x, i));
         else if (attitude_singular(*limits[i], x.euler.y()[i]))
           stop(i, Fault::euler_singularity, t1, "the pitch angle reached the Euler-angle singularity", get_lane(x, i));
       }
@@ -495,10 +501,14 @@ using GroupFn = void (*)(const Scenario* const*, int, BatchRun* const*, SampleOb
 
 template <PositionLaw P> GroupFn group_fn_for_rate(RateLaw r) {
   switch (r) {
-    case RateLaw::sliding_mode_sign: return fly_group<P, RateLaw::sliding_mode_sign>;
-    case RateLaw::sliding_mode_saturation: return fly_group<P, RateLaw::sliding_mode_saturation>;
-    case RateLaw::bio_sliding_mode: return fly_group<P, RateLaw::bio_sliding_mode>;
-    case RateLaw::bio_sliding_mode_firmware: return fly_group<P, RateLaw::bio_sliding_mode_firmware>;
+    case RateLaw::sliding_mode_sign:
+      return fly_group<P, RateLaw::sliding_mode_sign>;
+    case RateLaw::sliding_mode_saturation:
+      return fly_group<P, RateLaw::sliding_mode_saturation>;
+    case RateLaw::bio_sliding_mode:
+      return fly_group<P, RateLaw::bio_sliding_mode>;
+    case RateLaw::bio_sliding_mode_firmware:
+      return fly_group<P, RateLaw::bio_sliding_mode_firmware>;
   }
   return nullptr;
 }
@@ -528,12 +538,14 @@ template <class F> void parallel_for(std::size_t count, unsigned threads, F&& f)
 }  // namespace
 
 std::optional<std::string> batch_unsupported(const Scenario& s) {
-  const bool psp = s.kind.attitude == AttitudeLaw::euler_angle_loop &&
-                   (s.kind.position == PositionLaw::conventional_backstepping ||
-                    s.kind.position == PositionLaw::bio_backstepping);
-  if (!psp) return std::string("controller ") + controller_name(s.kind) + ": the batched engine flies [P]'s pairs (cb-*, bb-*)";
+  const bool psp =
+      s.kind.attitude == AttitudeLaw::euler_angle_loop &&
+      (s.kind.position == PositionLaw::conventional_backstepping || s.kind.position == PositionLaw::bio_backstepping);
+  if (!psp)
+    return std::string("controller ") + controller_name(s.kind) + ": the batched engine flies [P]'s pairs (cb-*, bb-*)";
   if (s.loop_rates.position_rate_hz || s.loop_rates.attitude_rate_hz) return std::string("loops at their own rates");
-  if (!std::holds_alternative<Helix<double>>(s.reference)) return std::string("reference: the batched engine flies the helix");
+  if (!std::holds_alternative<Helix<double>>(s.reference))
+    return std::string("reference: the batched engine flies the helix");
   if (s.motor) return std::string("motor lag");
   if (s.drag.enabled()) return std::string("drag (and so wind)");
   if (s.estimator != EstimatorKind::truth) return std::string("an on-board estimator");
@@ -541,7 +553,8 @@ std::optional<std::string> batch_unsupported(const Scenario& s) {
       !held_on_samples(s.disturbance.torque_B, s.control_rate_hz))
     return std::string("disturbances other than constant ones and steps at control samples");
   if (s.method != Method::rk4 && s.method != Method::dopri5)
-    return std::string("integrator method ") + method_name(s.method) + ": the batched engine integrates by rk4 or dopri5";
+    return std::string("integrator method ") + method_name(s.method) +
+           ": the batched engine integrates by rk4 or dopri5";
   return std::nullopt;
 }
 
@@ -733,13 +746,16 @@ struct BatchEnv::Impl {
     M failed(false);
     if (options.action == BatchAction::rotor_speeds) {
       for (int j = 0; j < 4; ++j)
-        w[j] = plant.rotor_speed_min_radps + (a[j] + L(1)) * L(0.5) * (plant.rotor_speed_max_radps - plant.rotor_speed_min_radps);
+        w[j] = plant.rotor_speed_min_radps +
+               (a[j] + L(1)) * L(0.5) * (plant.rotor_speed_max_radps - plant.rotor_speed_min_radps);
     } else {
       // collective thrust and body rates: the scenario's rate law tracks the rates (attitude_control.hpp)
-      const Vec3<L> w_c(a[1] * L(options.max_rate_radps), a[2] * L(options.max_rate_radps), a[3] * L(options.max_rate_radps));
+      const Vec3<L> w_c(a[1] * L(options.max_rate_radps), a[2] * L(options.max_rate_radps),
+                        a[3] * L(options.max_rate_radps));
       RateState<L> next;
       L residue;
-      const RateOutput<L> ro = detail::rate_update(options.rate_law, rate_params, model, g.rate, next, w_c, g.x.w_B, L(dt), residue);
+      const RateOutput<L> ro =
+          detail::rate_update(options.rate_law, rate_params, model, g.rate, next, w_c, g.x.w_B, L(dt), residue);
       g.rate = next;
       const MixerOutput<L> mo = mix(mixer, Wrench<L>{(a[0] + L(1)) * L(0.5 * thrust_max_N), ro.tau_B});
       w = mo.rotor_speed_radps;
@@ -752,7 +768,8 @@ struct BatchEnv::Impl {
     g.x = integrate(Method::rk4, plant, plant_mixer, g.x, in, 0.0, dt, scenario.substeps);
     g.t = g.t + L(dt);
     failed = failed || !(finite_residue(g.x.p_W) + finite_residue(g.x.v_W) + finite_residue(g.x.euler) +
-                             finite_residue(g.x.w_B) == L(0));
+                             finite_residue(g.x.w_B) ==
+                         L(0));
     for (int i = 0; i < W; ++i)
       if (reset_now[i]) reset_drone(group * W + i);
     write(group, M(true), reset_now, helix.sample(g.t), failed && !reset_now);

@@ -37,8 +37,10 @@ std::string list(const std::vector<double>& v) {
 }
 
 [[noreturn]] void usage(const char* why) {
-  std::fprintf(stderr, "bioquad_batch_bench: %s\nusage: bioquad_batch_bench [--flights N] [--duration S] [--reps R] "
-                       "[--threads T] [--single K] [--env N --env-steps K]\n", why);
+  std::fprintf(stderr,
+               "bioquad_batch_bench: %s\nusage: bioquad_batch_bench [--flights N] [--duration S] [--reps R] "
+               "[--threads T] [--single K] [--env N --env-steps K]\n",
+               why);
   std::exit(2);
 }
 
@@ -88,9 +90,10 @@ int main(int argc, char** argv) {
       for (const BatchRun& b : runs) steps += b.metrics.samples;
       rates.push_back(double(steps) / wall);
     }
-    std::printf("{\"what\": \"batch\", \"threads\": %ld, \"flights\": %ld, \"duration_s\": %g, \"drone_steps\": %lld, "
-                "\"drone_steps_per_s_median\": %.6g, \"drone_steps_per_s_all\": %s}\n",
-                threads, flights, duration, steps, median(rates), list(rates).c_str());
+    std::printf(
+        "{\"what\": \"batch\", \"threads\": %ld, \"flights\": %ld, \"duration_s\": %g, \"drone_steps\": %lld, "
+        "\"drone_steps_per_s_median\": %.6g, \"drone_steps_per_s_all\": %s}\n",
+        threads, flights, duration, steps, median(rates), list(rates).c_str());
   }
   if (single > 0) {
     std::vector<double> rates;
@@ -106,9 +109,10 @@ int main(int argc, char** argv) {
       }
       rates.push_back(double(steps) / seconds_since(t0));
     }
-    std::printf("{\"what\": \"single\", \"threads\": 1, \"flights\": %ld, \"duration_s\": %g, \"drone_steps\": %lld, "
-                "\"drone_steps_per_s_median\": %.6g, \"drone_steps_per_s_all\": %s}\n",
-                std::min(single, flights), duration, steps, median(rates), list(rates).c_str());
+    std::printf(
+        "{\"what\": \"single\", \"threads\": 1, \"flights\": %ld, \"duration_s\": %g, \"drone_steps\": %lld, "
+        "\"drone_steps_per_s_median\": %.6g, \"drone_steps_per_s_all\": %s}\n",
+        std::min(single, flights), duration, steps, median(rates), list(rates).c_str());
   }
   if (env > 0) {
     Scenario s = base;
@@ -125,8 +129,10 @@ int main(int argc, char** argv) {
       for (long k = 0; k < env_steps; ++k) e.step(actions.data());
       rates.push_back(double(env) * double(env_steps) / seconds_since(t0));
     }
-    std::printf("{\"what\": \"env_cpp\", \"drones\": %ld, \"steps\": %ld, \"env_steps_per_s_median\": %.6g, "
-                "\"env_steps_per_s_all\": %s}\n", env, env_steps, median(rates), list(rates).c_str());
+    std::printf(
+        "{\"what\": \"env_cpp\", \"drones\": %ld, \"steps\": %ld, \"env_steps_per_s_median\": %.6g, "
+        "\"env_steps_per_s_all\": %s}\n",
+        env, env_steps, median(rates), list(rates).c_str());
   }
   return 0;
 }

@@ -70,8 +70,8 @@ static_assert((~std::uint64_t(0) >> 1) == max_seed);
 
 /// A seed key of the scenario that a campaign derives per flight when the base scenario has its stream.
 struct DerivedSeed {
-  const char* key;     ///< the scenario key, as a [[vary]] would name it
-  const char* column;  ///< the rows file's column
+  const char* key;       ///< the scenario key, as a [[vary]] would name it
+  const char* column;    ///< the rows file's column
   std::uint64_t stream;  ///< C of the stream mix(flight key ^ C): odd, distinct per kind
   bool (*present)(const Scenario&);
   std::uint64_t& (*seed)(Scenario&);
@@ -110,9 +110,12 @@ constexpr int truncation_attempts = 10000;
 
 double draw(const Distribution& d, Stream& s) noexcept {
   switch (d.kind) {
-    case DistributionKind::fixed: return d.value;
-    case DistributionKind::uniform: return d.min + (d.max - d.min) * s.uniform();
-    case DistributionKind::normal: return d.mean + d.sd * s.normal();
+    case DistributionKind::fixed:
+      return d.value;
+    case DistributionKind::uniform:
+      return d.min + (d.max - d.min) * s.uniform();
+    case DistributionKind::normal:
+      return d.mean + d.sd * s.normal();
     case DistributionKind::truncated_normal:
       for (int i = 0; i < truncation_attempts; ++i) {
         const double x = d.mean + d.sd * s.normal();
@@ -131,10 +134,14 @@ double draw(const Distribution& d, Stream& s) noexcept {
 
 double applied(Apply a, double x, double base) noexcept {
   switch (a) {
-    case Apply::absolute: return x;
-    case Apply::relative: return base * (1 + x);
-    case Apply::factor: return base * x;
-    case Apply::offset: return base + x;
+    case Apply::absolute:
+      return x;
+    case Apply::relative:
+      return base * (1 + x);
+    case Apply::factor:
+      return base * x;
+    case Apply::offset:
+      return base + x;
   }
   return x;
 }
@@ -162,7 +169,8 @@ std::string quoted(const std::string& s) {
 std::string shell_quoted(const std::string& s) {
   bool plain = !s.empty();
   for (char c : s)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || std::string_view("-_./=:[]+,").find(c) != std::string_view::npos))
+    if (!(std::isalnum(static_cast<unsigned char>(c)) ||
+          std::string_view("-_./=:[]+,").find(c) != std::string_view::npos))
       plain = false;
   if (plain) return s;
   std::string out = "'";
@@ -174,39 +182,54 @@ std::string shell_quoted(const std::string& s) {
 
 const char* distribution_name(DistributionKind k) noexcept {
   switch (k) {
-    case DistributionKind::fixed: return "fixed";
-    case DistributionKind::uniform: return "uniform";
-    case DistributionKind::normal: return "normal";
-    case DistributionKind::truncated_normal: return "truncated_normal";
-    case DistributionKind::log_uniform: return "log_uniform";
-    case DistributionKind::choice: return "choice";
+    case DistributionKind::fixed:
+      return "fixed";
+    case DistributionKind::uniform:
+      return "uniform";
+    case DistributionKind::normal:
+      return "normal";
+    case DistributionKind::truncated_normal:
+      return "truncated_normal";
+    case DistributionKind::log_uniform:
+      return "log_uniform";
+    case DistributionKind::choice:
+      return "choice";
   }
   return "unknown";
 }
 
 const char* apply_name(Apply a) noexcept {
   switch (a) {
-    case Apply::absolute: return "absolute";
-    case Apply::relative: return "relative";
-    case Apply::factor: return "factor";
-    case Apply::offset: return "offset";
+    case Apply::absolute:
+      return "absolute";
+    case Apply::relative:
+      return "relative";
+    case Apply::factor:
+      return "factor";
+    case Apply::offset:
+      return "offset";
   }
   return "unknown";
 }
 
 const char* engine_name(Engine e) noexcept {
   switch (e) {
-    case Engine::scalar: return "scalar";
-    case Engine::batch: return "batch";
+    case Engine::scalar:
+      return "scalar";
+    case Engine::batch:
+      return "batch";
   }
   return "unknown";
 }
 
 const char* trajectories_name(Trajectories t) noexcept {
   switch (t) {
-    case Trajectories::none: return "none";
-    case Trajectories::failed: return "failed";
-    case Trajectories::all: return "all";
+    case Trajectories::none:
+      return "none";
+    case Trajectories::failed:
+      return "failed";
+    case Trajectories::all:
+      return "all";
   }
   return "unknown";
 }
@@ -219,11 +242,14 @@ std::string Variation::range_text() const {
 std::pair<double, double> Distribution::support() const noexcept {
   constexpr double inf = std::numeric_limits<double>::infinity();
   switch (kind) {
-    case DistributionKind::fixed: return {value, value};
+    case DistributionKind::fixed:
+      return {value, value};
     case DistributionKind::uniform:
     case DistributionKind::truncated_normal:
-    case DistributionKind::log_uniform: return {min, max};
-    case DistributionKind::normal: return {-inf, inf};
+    case DistributionKind::log_uniform:
+      return {min, max};
+    case DistributionKind::normal:
+      return {-inf, inf};
     case DistributionKind::choice: {
       double lo = inf, hi = -inf;
       for (double v : values) {
@@ -293,7 +319,8 @@ bool set_scenario_value(Scenario& s, const std::string& path, double value, std:
   }
   // set_numeric() would truncate 33.2 to 33 (and make an out-of-range seed 0) without a word.
   if (info->whole && !(value == std::floor(value) && info->contains(value))) {
-    why = path + ": " + number(value) + " is not a whole number in [" + number(info->lo) + ", " + number(info->hi) + "]";
+    why =
+        path + ": " + number(value) + " is not a whole number in [" + number(info->lo) + ", " + number(info->hi) + "]";
     return false;
   }
   return set_numeric(s, path, 0, value);
@@ -302,7 +329,8 @@ bool set_scenario_value(Scenario& s, const std::string& path, double value, std:
 std::string rerun_command(const Campaign& c, const FlightSample& f, std::size_t ci) {
   const CampaignController& k = c.controllers[ci];
   const Scenario& s = c.scenario;
-  std::string cmd = "bioquad_sim --scenario " + shell_quoted(c.base_origin.rfind("builtin:", 0) == 0 ? c.base : c.base_origin);
+  std::string cmd =
+      "bioquad_sim --scenario " + shell_quoted(c.base_origin.rfind("builtin:", 0) == 0 ? c.base : c.base_origin);
   cmd += " --controller " + k.name + " --rate " + number(k.control_rate_hz) + " --duration " + number(s.duration_s) +
          " --log-rate " + number(s.log_rate_hz) + " --integrator " + method_name(s.method);
   if (s.method == Method::rk4) cmd += " --substeps " + std::to_string(s.substeps);
@@ -335,9 +363,9 @@ std::vector<std::string> row_columns(const Campaign& c, Engine engine) {
 }
 
 std::string row_header(const Campaign& c, const std::string& shard, Engine engine) {
-  std::string h = std::string("# bioquad_campaign=") + BIOQUAD_VERSION_STRING + "\n# campaign=" + metadata_value(c.name) +
-                  "\n# fingerprint=" + c.fingerprint + "\n# flights=" + std::to_string(c.flights) +
-                  "\n# controllers=";
+  std::string h = std::string("# bioquad_campaign=") + BIOQUAD_VERSION_STRING +
+                  "\n# campaign=" + metadata_value(c.name) + "\n# fingerprint=" + c.fingerprint +
+                  "\n# flights=" + std::to_string(c.flights) + "\n# controllers=";
   for (std::size_t i = 0; i < c.controllers.size(); ++i) h += (i ? " " : "") + c.controllers[i].name;
   h += "\n# shard=" + shard + "\n";
   if (engine == Engine::batch) h += "# engine=batch\n";
@@ -548,7 +576,8 @@ long long run_campaign(const Campaign& c, const CampaignRun& run) {
         } catch (const std::bad_alloc&) {
           rows.clear();
           for (long long flight = begin; flight < end; ++flight)
-            if (!run.done || !run.done(flight, ci)) rows.push_back(invalid_row(c, flight, ci, "out of memory", run.engine));
+            if (!run.done || !run.done(flight, ci))
+              rows.push_back(invalid_row(c, flight, ci, "out of memory", run.engine));
         }
         std::lock_guard<std::mutex> guard(lock);
         for (const FlightRow& row : rows) {

@@ -45,8 +45,9 @@ Distribution read_distribution(Reader& r, const std::string& key) {
   const auto* kind = kind_node->as_string();
   bool known = false;
   if (kind != nullptr)
-    for (DistributionKind k : {DistributionKind::fixed, DistributionKind::uniform, DistributionKind::normal,
-                               DistributionKind::truncated_normal, DistributionKind::log_uniform, DistributionKind::choice})
+    for (DistributionKind k :
+         {DistributionKind::fixed, DistributionKind::uniform, DistributionKind::normal,
+          DistributionKind::truncated_normal, DistributionKind::log_uniform, DistributionKind::choice})
       if (kind->get() == distribution_name(k)) {
         d.kind = k;
         known = true;
@@ -73,7 +74,9 @@ Distribution read_distribution(Reader& r, const std::string& key) {
   };
   const toml::node& at = *kind_node;
   switch (d.kind) {
-    case DistributionKind::fixed: d.value = need("value"); break;
+    case DistributionKind::fixed:
+      d.value = need("value");
+      break;
     case DistributionKind::uniform:
     case DistributionKind::log_uniform:
       d.min = need("min");
@@ -194,7 +197,9 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
   c.flights = *flights;
   const std::optional<long long> seed = root.integer("seed");
   if (!seed) root.missing("seed");
-  if (*seed < 0) root.fail("seed", *root.take("seed"), std::string("must be a whole number in ") + seed_range_text + " (got " + std::to_string(*seed) + ")");
+  if (*seed < 0)
+    root.fail("seed", *root.take("seed"),
+              std::string("must be a whole number in ") + seed_range_text + " (got " + std::to_string(*seed) + ")");
   c.seed = std::uint64_t(*seed);
 
   // Settings of the base scenario the campaign overrides (each checked by validate() below).
@@ -215,7 +220,8 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
   }
   if (auto n = root.integer("substeps")) {
     if (!substeps_range.contains(double(*n)))
-      root.fail("substeps", *root.take("substeps"), "must be a whole number in [1, 10000] (got " + std::to_string(*n) + ")");
+      root.fail("substeps", *root.take("substeps"),
+                "must be a whole number in [1, 10000] (got " + std::to_string(*n) + ")");
     s.substeps = int(*n);
   }
   if (auto x = root.number("rtol")) s.rtol = *x;
@@ -310,14 +316,15 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
       // A whole-number key (a seed, a count) takes only whole numbers: the simulator would truncate others.
       if (info->whole) {
         const Distribution& d = var.distribution;
-        bool whole = d.apply == Apply::absolute &&
-                     (d.kind == DistributionKind::fixed || d.kind == DistributionKind::choice);
+        bool whole =
+            d.apply == Apply::absolute && (d.kind == DistributionKind::fixed || d.kind == DistributionKind::choice);
         for (double x : d.kind == DistributionKind::fixed ? std::vector<double>{d.value} : d.values)
           whole = whole && x == std::floor(x);
         if (!whole)
           r.fail("distribution", *r.take("distribution"),
-                 var.key + " is a whole number: only \"fixed\" or \"choice\" of whole numbers (apply \"absolute\") "
-                           "can set it");
+                 var.key +
+                     " is a whole number: only \"fixed\" or \"choice\" of whole numbers (apply \"absolute\") "
+                     "can set it");
       }
       // A bounded support must stay inside the key's range for every element.
       const Distribution& d = var.distribution;
@@ -327,10 +334,14 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
           const double b = var.base[e];
           const auto value = [&](double x) {
             switch (d.apply) {
-              case Apply::absolute: return x;
-              case Apply::relative: return b * (1 + x);
-              case Apply::factor: return b * x;
-              case Apply::offset: return b + x;
+              case Apply::absolute:
+                return x;
+              case Apply::relative:
+                return b * (1 + x);
+              case Apply::factor:
+                return b * x;
+              case Apply::offset:
+                return b + x;
             }
             return x;
           };
@@ -338,8 +349,9 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
           if (vlo > vhi) std::swap(vlo, vhi);
           if (!var.contains(vlo) || !var.contains(vhi))
             r.fail("distribution", *r.take("distribution"),
-                   "its values [" + g(vlo) + ", " + g(vhi) + "]" + (var.elements > 1 ? " (element " + std::to_string(e) + ")" : "") +
-                       " leave the valid range of " + var.key + ", " + var.range_text());
+                   "its values [" + g(vlo) + ", " + g(vhi) + "]" +
+                       (var.elements > 1 ? " (element " + std::to_string(e) + ")" : "") + " leave the valid range of " +
+                       var.key + ", " + var.range_text());
         }
       }
       c.vary.push_back(std::move(var));
@@ -353,9 +365,12 @@ void read_campaign(Reader& root, Campaign& c, const std::string& dir, std::strin
       const std::string metric(k.str());
       bool known = false;
       for (const MetricField& m : summary_metrics()) known = known || metric == m.key;
-      if (!known) throw LoadFailure{"pass." + metric, location_of(node), "unknown metric (docs/simulator.md, \"Summary metrics\")"};
+      if (!known)
+        throw LoadFailure{"pass." + metric, location_of(node),
+                          "unknown metric (docs/simulator.md, \"Summary metrics\")"};
       const toml::table* bound = node.as_table();
-      if (bound == nullptr) throw LoadFailure{"pass." + metric, location_of(node), "must be { max = ... } and/or { min = ... }"};
+      if (bound == nullptr)
+        throw LoadFailure{"pass." + metric, location_of(node), "must be { max = ... } and/or { min = ... }"};
       Reader r(*bound, "pass." + metric);
       PassCriterion crit{metric, r.number("max"), r.number("min")};
       if (!crit.max && !crit.min) throw LoadFailure{"pass." + metric, location_of(node), "needs max or min"};

@@ -86,8 +86,10 @@ std::optional<std::string> check_rows(const RowsFile& f, const std::string& path
     const std::string& row = f.rows[line];
     const std::string where = "'" + path + "': line " + std::to_string(f.meta.size() + 2 + line);
     if (!row_shape_ok(row, columns))
-      return where + " is not a whole row of its header's columns (a damaged file; delete that line to fly it "
-                     "again): " + row.substr(0, 60);
+      return where +
+             " is not a whole row of its header's columns (a damaged file; delete that line to fly it "
+             "again): " +
+             row.substr(0, 60);
     long long flight = 0;
     std::string name;
     std::size_t ci = scope.controllers.size();
@@ -260,17 +262,16 @@ std::optional<std::string> merge_rows(const std::vector<std::pair<std::string, s
       long long flight = 0;
       std::string name;
       row_key(row, flight, name);
-      const std::size_t ci = std::size_t(
-          std::find(scope.controllers.begin(), scope.controllers.end(), name) - scope.controllers.begin());
+      const std::size_t ci =
+          std::size_t(std::find(scope.controllers.begin(), scope.controllers.end(), name) - scope.controllers.begin());
       sorted[std::size_t(flight) * nc + ci] = &row;
     }
   const RowsFile& first = parsed.front();
-  std::string out = "# bioquad_campaign=" + first.meta_value("bioquad_campaign") + "\n# campaign=" +
-                    first.meta_value("campaign") + "\n# fingerprint=" + first.meta_value("fingerprint") +
-                    "\n# flights=" + std::to_string(scope.last) + "\n# controllers=" + text::join(scope.controllers, " ") +
-                    "\n# shard=merged\n" +
-                    (first.meta_value("engine").empty() ? "" : "# engine=" + first.meta_value("engine") + "\n") +
-                    first.header + "\n";
+  std::string out =
+      "# bioquad_campaign=" + first.meta_value("bioquad_campaign") + "\n# campaign=" + first.meta_value("campaign") +
+      "\n# fingerprint=" + first.meta_value("fingerprint") + "\n# flights=" + std::to_string(scope.last) +
+      "\n# controllers=" + text::join(scope.controllers, " ") + "\n# shard=merged\n" +
+      (first.meta_value("engine").empty() ? "" : "# engine=" + first.meta_value("engine") + "\n") + first.header + "\n";
   for (const std::string* row : sorted) out += *row + "\n";
   return out;
 }

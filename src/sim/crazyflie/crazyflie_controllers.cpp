@@ -25,17 +25,19 @@ std::mutex& lock_of(CrazyflieController c) {
   static std::mutex pid_and_indi, brescianini, oot, none;
   switch (c) {
     case CrazyflieController::pid:
-    case CrazyflieController::indi: return pid_and_indi;
-    case CrazyflieController::brescianini: return brescianini;
-    case CrazyflieController::oot: return oot;
+    case CrazyflieController::indi:
+      return pid_and_indi;
+    case CrazyflieController::brescianini:
+      return brescianini;
+    case CrazyflieController::oot:
+      return oot;
     case CrazyflieController::mellinger:
-    case CrazyflieController::lee: break;
+    case CrazyflieController::lee:
+      break;
   }
   return none;
 }
-bool needs_lock(CrazyflieController c) {
-  return c != CrazyflieController::mellinger && c != CrazyflieController::lee;
-}
+bool needs_lock(CrazyflieController c) { return c != CrazyflieController::mellinger && c != CrazyflieController::lee; }
 
 /// One run: the driver on the scenario's controller model, and what the simulator logs of it.
 class CrazyflieRun final : public ExternalController {
@@ -90,8 +92,9 @@ class CrazyflieRun final : public ExternalController {
 /// at the stabilizer's 1 kHz.
 std::optional<ScenarioError> check(const std::string& name, const Scenario& s) {
   if (s.preset != ScenarioPreset::crazyflie)
-    return ScenarioError{"controller.name", "'" + name + "' flies the Crazyflie firmware's loop: it needs a scenario "
-                                            "with preset = \"crazyflie\" (e.g. crazyflie_helix)"};
+    return ScenarioError{"controller.name", "'" + name +
+                                                "' flies the Crazyflie firmware's loop: it needs a scenario "
+                                                "with preset = \"crazyflie\" (e.g. crazyflie_helix)"};
   if (s.control_rate_hz != CrazyflieFacts::stabilizer_rate_hz)
     return ScenarioError{"control_rate_hz", "'" + name + "' runs at the firmware's stabilizer rate, " +
                                                 text::format("%g", double(CrazyflieFacts::stabilizer_rate_hz)) + " Hz"};
@@ -103,7 +106,9 @@ void add(const std::string& name, CrazyflieController c, std::optional<Controlle
   e.name = name;
   e.pair = pair;
   e.check = [name](const Scenario& s) { return check(name, s); };
-  e.make = [c](const Scenario& s) -> std::unique_ptr<ExternalController> { return std::make_unique<CrazyflieRun>(c, s); };
+  e.make = [c](const Scenario& s) -> std::unique_ptr<ExternalController> {
+    return std::make_unique<CrazyflieRun>(c, s);
+  };
   register_external_controller(std::move(e));
 }
 

@@ -24,10 +24,12 @@ namespace bioquad::sim {
 
 // The firmware's values and bioquad's vehicle are written once each; they must agree.
 static_assert(float(CrazyflieFacts::mass_kg) == CF_MASS && float(CrazyflieFacts::arm_length_m) == ARM_LENGTH &&
-                  float(CrazyflieFacts::thrust_max_N) == THRUST_MAX && float(CrazyflieFacts::thrust_min_N) == THRUST_MIN &&
+                  float(CrazyflieFacts::thrust_max_N) == THRUST_MAX &&
+                  float(CrazyflieFacts::thrust_min_N) == THRUST_MIN &&
                   float(CrazyflieFacts::thrust_to_torque_m) == THRUST2TORQUE,
               "bioquad/crazyflie.hpp's CrazyflieFacts differ from the firmware's platform_defaults_cf2.h");
-static_assert(CrazyflieFacts::stabilizer_rate_hz == RATE_MAIN_LOOP && CrazyflieFacts::attitude_rate_hz == ATTITUDE_RATE &&
+static_assert(CrazyflieFacts::stabilizer_rate_hz == RATE_MAIN_LOOP &&
+                  CrazyflieFacts::attitude_rate_hz == ATTITUDE_RATE &&
                   CrazyflieFacts::position_rate_hz == POSITION_RATE,
               "bioquad/crazyflie.hpp's loop rates differ from the firmware's stabilizer_types.h");
 
@@ -84,12 +86,24 @@ void CrazyflieStabilizer::reset() noexcept {
   if (controller_ == CrazyflieController::pid || controller_ == CrazyflieController::indi) restore_pid_indi_statics();
   powerDistributionInit();
   switch (controller_) {
-    case CrazyflieController::pid: controllerPidInit(); break;
-    case CrazyflieController::mellinger: controllerMellingerInit(&mellinger_); break;
-    case CrazyflieController::indi: controllerINDIInit(); break;
-    case CrazyflieController::brescianini: controllerBrescianiniInit(); break;
-    case CrazyflieController::lee: controllerLeeInit(&lee_); break;
-    case CrazyflieController::oot: controllerOutOfTreeInit(); break;
+    case CrazyflieController::pid:
+      controllerPidInit();
+      break;
+    case CrazyflieController::mellinger:
+      controllerMellingerInit(&mellinger_);
+      break;
+    case CrazyflieController::indi:
+      controllerINDIInit();
+      break;
+    case CrazyflieController::brescianini:
+      controllerBrescianiniInit();
+      break;
+    case CrazyflieController::lee:
+      controllerLeeInit(&lee_);
+      break;
+    case CrazyflieController::oot:
+      controllerOutOfTreeInit();
+      break;
   }
   prime();
 }
@@ -117,12 +131,17 @@ void CrazyflieStabilizer::prime() noexcept {
   control_t control{};
   constexpr stabilizerStep_t every_loop = 10;
   switch (controller_) {
-    case CrazyflieController::pid: controllerPid(&control, &setpoint, &sensors, &state, every_loop); break;
-    case CrazyflieController::indi: controllerINDI(&control, &setpoint, &sensors, &state, every_loop); break;
+    case CrazyflieController::pid:
+      controllerPid(&control, &setpoint, &sensors, &state, every_loop);
+      break;
+    case CrazyflieController::indi:
+      controllerINDI(&control, &setpoint, &sensors, &state, every_loop);
+      break;
     case CrazyflieController::brescianini:
       controllerBrescianini(&control, &setpoint, &sensors, &state, every_loop);
       break;
-    default: break;
+    default:
+      break;
   }
 }
 
@@ -189,7 +208,8 @@ void CrazyflieStabilizer::fill(const ReferenceSample<double>& r, const PlantStat
   sensors_.gyro.x = float(m.w_B.x() * deg_per_rad);
   sensors_.gyro.y = float(m.w_B.y() * deg_per_rad);
   sensors_.gyro.z = float(m.w_B.z() * deg_per_rad);
-  const Vec3<double> f_B = rotation_W_B(Euler<double>::from(m.euler)).transpose() * (a_W + Vec3<double>(0, 0, gravity_mps2)) / gravity_mps2;
+  const Vec3<double> f_B =
+      rotation_W_B(Euler<double>::from(m.euler)).transpose() * (a_W + Vec3<double>(0, 0, gravity_mps2)) / gravity_mps2;
   sensors_.acc.x = float(f_B.x());
   sensors_.acc.y = float(f_B.y());
   sensors_.acc.z = float(f_B.z());
@@ -198,16 +218,24 @@ void CrazyflieStabilizer::fill(const ReferenceSample<double>& r, const PlantStat
 void CrazyflieStabilizer::run_controller() noexcept {
   // control_ persists from tick to tick, as stabilizer.c's: the controllers update it at their own rates.
   switch (controller_) {
-    case CrazyflieController::pid: controllerPid(&control_, &setpoint_, &sensors_, &state_, tick_); break;
+    case CrazyflieController::pid:
+      controllerPid(&control_, &setpoint_, &sensors_, &state_, tick_);
+      break;
     case CrazyflieController::mellinger:
       controllerMellinger(&mellinger_, &control_, &setpoint_, &sensors_, &state_, tick_);
       break;
-    case CrazyflieController::indi: controllerINDI(&control_, &setpoint_, &sensors_, &state_, tick_); break;
+    case CrazyflieController::indi:
+      controllerINDI(&control_, &setpoint_, &sensors_, &state_, tick_);
+      break;
     case CrazyflieController::brescianini:
       controllerBrescianini(&control_, &setpoint_, &sensors_, &state_, tick_);
       break;
-    case CrazyflieController::lee: controllerLee(&lee_, &control_, &setpoint_, &sensors_, &state_, tick_); break;
-    case CrazyflieController::oot: controllerOutOfTree(&control_, &setpoint_, &sensors_, &state_, tick_); break;
+    case CrazyflieController::lee:
+      controllerLee(&lee_, &control_, &setpoint_, &sensors_, &state_, tick_);
+      break;
+    case CrazyflieController::oot:
+      controllerOutOfTree(&control_, &setpoint_, &sensors_, &state_, tick_);
+      break;
   }
 }
 

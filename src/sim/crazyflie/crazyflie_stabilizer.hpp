@@ -55,23 +55,21 @@ enum class CrazyflieController { pid, mellinger, indi, brescianini, lee, oot };
 inline constexpr struct {
   const char* name;
   CrazyflieController controller;
-} crazyflie_controllers[] = {{"cf-pid", CrazyflieController::pid},
-                             {"cf-mellinger", CrazyflieController::mellinger},
-                             {"cf-indi", CrazyflieController::indi},
-                             {"cf-brescianini", CrazyflieController::brescianini},
-                             {"cf-lee", CrazyflieController::lee},
-                             {"cf-oot-bb-fbsmc", CrazyflieController::oot}};
+} crazyflie_controllers[] = {
+    {"cf-pid", CrazyflieController::pid},   {"cf-mellinger", CrazyflieController::mellinger},
+    {"cf-indi", CrazyflieController::indi}, {"cf-brescianini", CrazyflieController::brescianini},
+    {"cf-lee", CrazyflieController::lee},   {"cf-oot-bb-fbsmc", CrazyflieController::oot}};
 std::optional<CrazyflieController> parse_crazyflie_controller(std::string_view name) noexcept;
 
 struct CrazyflieStabilizerParams {
-  double battery_voltage_V = 3.7;      ///< supply of the motor driver's compensation (a LiPo mid-charge, motors.c)
-  double tick_rate_hz = 1000;          ///< the stabilizer's RATE_MAIN_LOOP; dt_s must be its period
+  double battery_voltage_V = 3.7;  ///< supply of the motor driver's compensation (a LiPo mid-charge, motors.c)
+  double tick_rate_hz = 1000;      ///< the stabilizer's RATE_MAIN_LOOP; dt_s must be its period
 };
 
 /// What one step gives: the rotor speeds for bioquad's plant, with the wrench the firmware commanded.
 struct CrazyflieStabilizerOutput {
-  MixerOutput<double> mixer;     ///< rotor speeds for the plant, and the wrench they achieve
-  Wrench<double> command;        ///< the wrench of the motors' forces after the firmware's cap [N, N m]
+  MixerOutput<double> mixer;  ///< rotor speeds for the plant, and the wrench they achieve
+  Wrench<double> command;     ///< the wrench of the motors' forces after the firmware's cap [N, N m]
   Vec4<double> motor_thrust_N = Vec4<double>::Zero();  ///< M1..M4 after the cap [N]
 };
 
@@ -84,8 +82,7 @@ class CrazyflieStabilizer {
   void reset() noexcept;
   /// One stabilizer tick. dt_s must be the tick period (1 / tick_rate_hz, to 1e-9 relative): else
   /// invalid_dt. A non-finite input: invalid_input. Either way nothing changes.
-  StepResult update(const ReferenceSample<double>& reference, const PlantState<double>& measured,
-                    double dt_s) noexcept;
+  StepResult update(const ReferenceSample<double>& reference, const PlantState<double>& measured, double dt_s) noexcept;
   const CrazyflieStabilizerOutput& output() const noexcept { return out_; }
 
   /// What the last update() handed the firmware and got back, for tests.

@@ -138,15 +138,15 @@ class CvodeIntegrator final : public Integrator {
   const bool bdf_;
   const Restart restart_;
   CvodeCounters counters_;
-  bool history_valid_ = false;       ///< CVODE has integrated up to the current state (keep_history)
-  double next_initial_step_s_ = 0;   ///< reinit_last_step: the previous segment's last step; 0: estimate
+  bool history_valid_ = false;      ///< CVODE has integrated up to the current state (keep_history)
+  double next_initial_step_s_ = 0;  ///< reinit_last_step: the previous segment's last step; 0: estimate
   char last_error_[512] = "";
 
   SUNContext context_ = nullptr;
   N_Vector y_ = nullptr;
-  SUNMatrix jacobian_ = nullptr;                ///< BDF only
-  SUNLinearSolver linear_solver_ = nullptr;     ///< BDF only
-  SUNNonlinearSolver fixed_point_ = nullptr;    ///< Adams only
+  SUNMatrix jacobian_ = nullptr;              ///< BDF only
+  SUNLinearSolver linear_solver_ = nullptr;   ///< BDF only
+  SUNNonlinearSolver fixed_point_ = nullptr;  ///< Adams only
   void* cvode_ = nullptr;
 };
 

@@ -51,9 +51,9 @@ void MetricsAccumulator::add_torque_increment(const Vec3<double>& tau_B) noexcep
 }
 
 void SumOfSquares::add(double x) noexcept {
-  double y = x / scale;  // exact: scale is a power of two
+  double y = x / scale;                        // exact: scale is a power of two
   if (std::isfinite(x) && std::isfinite(ssq))  // a non-finite sum stays so
-    while (!std::isfinite(ssq + y * y)) {  // |x| above ~1e154: rescale by 2^512 (exact) until it fits
+    while (!std::isfinite(ssq + y * y)) {      // |x| above ~1e154: rescale by 2^512 (exact) until it fits
       scale *= 0x1p512;
       ssq *= 0x1p-1024;
       y = x / scale;

@@ -97,8 +97,8 @@ template <int N> class RungeKutta final : public Integrator {
                      a65 = -5103.0 / 18656;
     constexpr double b1 = 35.0 / 384, b3 = 500.0 / 1113, b4 = 125.0 / 192, b5 = -2187.0 / 6784, b6 = 11.0 / 84;
     // b - b_hat: the 5th- minus the 4th-order weights.
-    constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200,
-                     e6 = 22.0 / 525, e7 = -1.0 / 40;
+    constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200, e6 = 22.0 / 525,
+                     e7 = -1.0 / 40;
     constexpr double safety = 0.9, grow_max = 5, shrink_max = 0.2;
 
     Vec k1, k2, k3, k4, k5, k6, k7, y1;

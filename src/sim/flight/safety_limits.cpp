@@ -7,9 +7,11 @@ namespace bioquad::sim {
 std::optional<LimitBreach> check_state_limits(const SafetyLimits& l, const PlantState<double>& x) {
   const double z = x.p_W.z();
   if (l.altitude_min_m && z < *l.altitude_min_m)
-    return LimitBreach{Fault::altitude_limit, text::format("altitude z = %.9g m is below the limit %g m", z, *l.altitude_min_m)};
+    return LimitBreach{Fault::altitude_limit,
+                       text::format("altitude z = %.9g m is below the limit %g m", z, *l.altitude_min_m)};
   if (l.altitude_max_m && z > *l.altitude_max_m)
-    return LimitBreach{Fault::altitude_limit, text::format("altitude z = %.9g m is above the limit %g m", z, *l.altitude_max_m)};
+    return LimitBreach{Fault::altitude_limit,
+                       text::format("altitude z = %.9g m is above the limit %g m", z, *l.altitude_max_m)};
   if (!l.tilt_max_rad) return std::nullopt;  // the tilt (two cos and an acos) only where it is limited
   // The common case without libm: the tilt acos(cos phi cos theta) is the hypotenuse of a right spherical
   // triangle with legs |phi| and |theta|, never longer than the plane one sqrt(phi^2 + theta^2). Within
@@ -18,7 +20,8 @@ std::optional<LimitBreach> check_state_limits(const SafetyLimits& l, const Plant
   if (below > 0 && phi * phi + theta * theta <= below * below) return std::nullopt;
   const double tilt = tilt_rad(x.euler);
   if (tilt > *l.tilt_max_rad)
-    return LimitBreach{Fault::tilt_limit, text::format("tilt %.9g rad exceeds the limit %g rad", tilt, *l.tilt_max_rad)};
+    return LimitBreach{Fault::tilt_limit,
+                       text::format("tilt %.9g rad exceeds the limit %g rad", tilt, *l.tilt_max_rad)};
   return std::nullopt;
 }
 
@@ -27,8 +30,9 @@ std::optional<LimitBreach> check_tracking_limit(const SafetyLimits& l, const Pla
   if (!l.tracking_error_max_m) return std::nullopt;
   const double e = (x.p_W - ref.p_W).norm();
   if (e > *l.tracking_error_max_m)
-    return LimitBreach{Fault::tracking_error, text::format("the distance %.9g m from the reference exceeds the limit %g m",
-                                                           e, *l.tracking_error_max_m)};
+    return LimitBreach{
+        Fault::tracking_error,
+        text::format("the distance %.9g m from the reference exceeds the limit %g m", e, *l.tracking_error_max_m)};
   return std::nullopt;
 }
 
@@ -43,9 +47,9 @@ std::optional<LimitBreach> SaturationTimer::update_limited(double t, const Casca
   }
   const double held_s = t + period_s_ - since_s_;
   if (held_s > *limit_s_)
-    return LimitBreach{Fault::rotor_saturation,
-                       text::format("the rotors have been at their limits for %.9g s, longer than the limit %g s", held_s,
-                                    *limit_s_)};
+    return LimitBreach{
+        Fault::rotor_saturation,
+        text::format("the rotors have been at their limits for %.9g s, longer than the limit %g s", held_s, *limit_s_)};
   return std::nullopt;
 }
 

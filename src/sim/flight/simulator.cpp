@@ -31,33 +31,48 @@ std::string state_text(const PlantState<double>& x) {
 
 const char* restart_name(Restart r) noexcept {
   switch (r) {
-    case Restart::reinit: return "reinit";
-    case Restart::reinit_last_step: return "reinit_last_step";
-    case Restart::keep_history: return "keep_history";
+    case Restart::reinit:
+      return "reinit";
+    case Restart::reinit_last_step:
+      return "reinit_last_step";
+    case Restart::keep_history:
+      return "keep_history";
   }
   return "unknown";
 }
 
 const char* status_name(RunStatus s) noexcept {
   switch (s) {
-    case RunStatus::complete: return "complete";
-    case RunStatus::fault: return "fault";
-    case RunStatus::stopped: return "stopped";
+    case RunStatus::complete:
+      return "complete";
+    case RunStatus::fault:
+      return "fault";
+    case RunStatus::stopped:
+      return "stopped";
   }
   return "unknown";
 }
 
 const char* fault_name(Fault f) noexcept {
   switch (f) {
-    case Fault::none: return "none";
-    case Fault::integrator: return "integrator";
-    case Fault::non_finite_state: return "non_finite_state";
-    case Fault::euler_singularity: return "euler_singularity";
-    case Fault::controller_rejected: return "controller_rejected";
-    case Fault::altitude_limit: return "altitude_limit";
-    case Fault::tilt_limit: return "tilt_limit";
-    case Fault::rotor_saturation: return "rotor_saturation";
-    case Fault::tracking_error: return "tracking_error";
+    case Fault::none:
+      return "none";
+    case Fault::integrator:
+      return "integrator";
+    case Fault::non_finite_state:
+      return "non_finite_state";
+    case Fault::euler_singularity:
+      return "euler_singularity";
+    case Fault::controller_rejected:
+      return "controller_rejected";
+    case Fault::altitude_limit:
+      return "altitude_limit";
+    case Fault::tilt_limit:
+      return "tilt_limit";
+    case Fault::rotor_saturation:
+      return "rotor_saturation";
+    case Fault::tracking_error:
+      return "tracking_error";
   }
   return "unknown";
 }
@@ -70,9 +85,11 @@ bool is_safety_limit(Fault f) noexcept {
 std::unique_ptr<Integrator> make_integrator(const PlantModel& model, Restart restart) {
   switch (model.scenario().method) {
     case Method::adams:
-    case Method::bdf: return make_cvode_integrator(model, restart);
+    case Method::bdf:
+      return make_cvode_integrator(model, restart);
     case Method::rk4:
-    case Method::dopri5: return make_runge_kutta_integrator(model);
+    case Method::dopri5:
+      return make_runge_kutta_integrator(model);
   }
   throw std::logic_error("unknown integrator method");
 }

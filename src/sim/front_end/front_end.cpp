@@ -29,8 +29,7 @@ void write_stderr(std::string_view text) noexcept {
   sigpending(&pending);
   if (!was_pending && sigismember(&pending, SIGPIPE) == 1) {
     const timespec now{0, 0};
-    while (sigtimedwait(&pipe, nullptr, &now) < 0 && errno == EINTR) {
-    }
+    while (sigtimedwait(&pipe, nullptr, &now) < 0 && errno == EINTR) {}
   }
   pthread_sigmask(SIG_SETMASK, &old, nullptr);
 }
@@ -182,8 +181,8 @@ void RowProgress::print(std::chrono::steady_clock::time_point now, bool final) n
                   done_, total_, rate, msteps, eta, final ? "\n" : "");
   } else {
     std::snprintf(line, sizeof line,
-                  "bioquad_campaign: %lld/%lld rows (%.1f %%), %.1f rows/s, %.2f M drone-steps/s, ETA %.0f s\n",
-                  done_, total_, pct, rate, msteps, eta);
+                  "bioquad_campaign: %lld/%lld rows (%.1f %%), %.1f rows/s, %.2f M drone-steps/s, ETA %.0f s\n", done_,
+                  total_, pct, rate, msteps, eta);
   }
   write_stderr(line);
 }
@@ -215,10 +214,10 @@ bool CampaignTally::finish(long long written, const std::string& path, std::stri
                             " failed the criteria: " + std::to_string(faults_) + " faults, " +
                             std::to_string(invalid_) + " invalid)");
   if (trajectory_errors_ > 0)
-    program_.report("error: ", std::to_string(trajectory_errors_) + " trajectory file" +
-                                   (trajectory_errors_ > 1 ? "s" : "") + " could not be written (the first: " +
-                                   first_trajectory_error_ +
-                                   "); the rows are complete, and --rerun I --controller NAME prints a flight's command");
+    program_.report("error: ",
+                    std::to_string(trajectory_errors_) + " trajectory file" + (trajectory_errors_ > 1 ? "s" : "") +
+                        " could not be written (the first: " + first_trajectory_error_ +
+                        "); the rows are complete, and --rerun I --controller NAME prints a flight's command");
   if (interrupted(written))
     program_.report("interrupted: ", std::to_string(total_ - written) + " of " + std::to_string(total_) +
                                          " rows missing; --resume finishes them");
@@ -226,4 +225,3 @@ bool CampaignTally::finish(long long written, const std::string& path, std::stri
 }
 
 }  // namespace bioquad::sim
-

@@ -102,7 +102,8 @@ std::optional<std::string> apply_overrides(const LoadedScenario& loaded, const S
                                            const OverrideNames& names) {
   s = loaded.scenario;
   if (o.controller)
-    if (std::optional<std::string> why = set_controller_by_name(s, *o.controller, '\'')) return std::string(names.controller) + ": " + *why;
+    if (std::optional<std::string> why = set_controller_by_name(s, *o.controller, '\''))
+      return std::string(names.controller) + ": " + *why;
   if (o.duration_s) s.duration_s = *o.duration_s;
   if (o.control_rate_hz) s.control_rate_hz = *o.control_rate_hz;
   if (o.log_rate_hz) s.log_rate_hz = *o.log_rate_hz;

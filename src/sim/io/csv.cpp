@@ -213,7 +213,8 @@ class MetadataSections {
   };
   bool mine(const schema::Section& sec) {
     later = later || sec.metadata_rank > rank_;
-    return sec.metadata_rank == rank_ && (sec.read_by == schema::ReadBy::every_run || s_.estimator != EstimatorKind::truth);
+    return sec.metadata_rank == rank_ &&
+           (sec.read_by == schema::ReadBy::every_run || s_.estimator != EstimatorKind::truth);
   }
   Metadata& m_;
   int rank_;
@@ -260,7 +261,10 @@ bool CsvWriter::on_sample(const Sample& sample) {
 bool CsvWriter::finish(const RunResult& result) {
   out_.put("# end=").put(status_name(result.status)).put(" t=").put(result.t_end_s);
   if (result.status == RunStatus::fault)
-    out_.put(" cause=").put(fault_name(result.cause)).put(" reason=").put(std::string_view(metadata_value(result.fault)));
+    out_.put(" cause=")
+        .put(fault_name(result.cause))
+        .put(" reason=")
+        .put(std::string_view(metadata_value(result.fault)));
   out_.put('\n');
   return out_.flush();
 }

@@ -37,7 +37,7 @@ char temp_names[max_temp_files][PATH_MAX];
 std::atomic<int> temp_state[max_temp_files];
 static_assert(std::atomic<int>::is_always_lock_free, "the signal handler reads the registry");
 
-constexpr int terminating_signals[] = {SIGHUP,  SIGINT,    SIGQUIT, SIGTERM, SIGPIPE, SIGXFSZ,
+constexpr int terminating_signals[] = {SIGHUP,  SIGINT,  SIGQUIT,   SIGTERM, SIGPIPE, SIGXFSZ,
                                        SIGXCPU, SIGALRM, SIGVTALRM, SIGPROF, SIGUSR1, SIGUSR2};
 
 sigset_t terminating_set() noexcept {
@@ -225,8 +225,7 @@ void install_temp_cleanup(std::initializer_list<int> except) {
   for (const int sig : terminating_signals) {
     if (std::find(except.begin(), except.end(), sig) != except.end()) continue;
     struct sigaction current {};
-    if (sigaction(sig, nullptr, &current) == 0 && current.sa_handler == SIG_IGN && sig != SIGPIPE &&
-        sig != SIGXFSZ)
+    if (sigaction(sig, nullptr, &current) == 0 && current.sa_handler == SIG_IGN && sig != SIGPIPE && sig != SIGXFSZ)
       continue;  // ignored by whoever started us (nohup): stays ignored
     struct sigaction sa {};
     sa.sa_handler = remove_temps_and_reraise;
@@ -338,8 +337,8 @@ std::optional<OutputFile> OutputFile::create(const std::string& path, std::strin
     return std::nullopt;
   }
   const std::string dir = directory_of(target);
-  const std::string prefix = (dir == "/" ? "/" : dir + "/") + "." + name.substr(0, 200) + "." +
-                             std::to_string(::getpid()) + ".";
+  const std::string prefix =
+      (dir == "/" ? "/" : dir + "/") + "." + name.substr(0, 200) + "." + std::to_string(::getpid()) + ".";
   for (int attempt = 0; attempt < 16; ++attempt) {
     char suffix[24];
     std::snprintf(suffix, sizeof suffix, "%08llx.tmp", (unsigned long long)(random_bits() & 0xffffffffull));
@@ -363,8 +362,10 @@ std::optional<OutputFile> OutputFile::create(const std::string& path, std::strin
       return std::nullopt;
     }
     if (keep_mode) {
-      if (::fchmod(fd, mode) != 0) { /* a file system without modes: keep the default */ }
-      if (::geteuid() == 0 && ::fchown(fd, st.st_uid, st.st_gid) != 0) { /* best effort */ }
+      if (::fchmod(fd, mode) != 0) { /* a file system without modes: keep the default */
+      }
+      if (::geteuid() == 0 && ::fchown(fd, st.st_uid, st.st_gid) != 0) { /* best effort */
+      }
     }
     return OutputFile(Kind::replaced, path, target, temp, fd, slot);
   }
@@ -374,12 +375,21 @@ std::optional<OutputFile> OutputFile::create(const std::string& path, std::strin
 
 OutputFile::OutputFile(Kind kind, std::string path, std::string target, std::string temp_path, int fd,
                        int slot) noexcept
-    : kind_(kind), path_(std::move(path)), target_(std::move(target)), temp_path_(std::move(temp_path)), fd_(fd),
+    : kind_(kind),
+      path_(std::move(path)),
+      target_(std::move(target)),
+      temp_path_(std::move(temp_path)),
+      fd_(fd),
       slot_(slot) {}
 
 OutputFile::OutputFile(OutputFile&& other) noexcept
-    : kind_(other.kind_), path_(std::move(other.path_)), target_(std::move(other.target_)),
-      temp_path_(std::move(other.temp_path_)), fd_(other.fd_), slot_(other.slot_), prepared_(other.prepared_) {
+    : kind_(other.kind_),
+      path_(std::move(other.path_)),
+      target_(std::move(other.target_)),
+      temp_path_(std::move(other.temp_path_)),
+      fd_(other.fd_),
+      slot_(other.slot_),
+      prepared_(other.prepared_) {
   other.kind_ = Kind::standard_output;
   other.temp_path_.clear();
   other.fd_ = -1;
@@ -508,8 +518,7 @@ bool OutputSet::add_input(const std::string& label, const std::string& path, std
   return true;
 }
 
-bool OutputSet::check(const std::string& label, const std::string& path, std::string& key,
-                      std::string& error) const {
+bool OutputSet::check(const std::string& label, const std::string& path, std::string& key, std::string& error) const {
   std::optional<FileIdentity> id = identify(path, error);
   if (!id) return false;
   key = key_of(*id);

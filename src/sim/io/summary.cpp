@@ -97,8 +97,7 @@ std::string format_summary(const RunSummary& s) {
   out += buf;
   for (const MetricField& f : metric_fields) out += line(f.label, f.of(s.metrics), f.unit);
   const SolverStats& st = s.result.stats;
-  std::snprintf(buf, sizeof buf,
-                "  %s (%s)  steps %lld, rhs %lld, err-test fails %lld, conv fails %lld, jac %lld\n",
+  std::snprintf(buf, sizeof buf, "  %s (%s)  steps %lld, rhs %lld, err-test fails %lld, conv fails %lld, jac %lld\n",
                 is_cvode(s.scenario.method) ? "CVODE" : "Runge-Kutta", method_name(s.scenario.method), st.steps,
                 st.rhs_evals, st.err_test_fails, st.nonlin_conv_fails, st.jac_evals);
   out += buf;

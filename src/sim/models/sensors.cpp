@@ -56,9 +56,9 @@ bool ImuModel::poll(double t_s, Delivered<ImuSample<double>>& out) {
 PositionSensorModel::PositionSensorModel(const PositionSensorParams& prm) : prm_(prm), normal_(prm.seed) {
   require(std::isfinite(prm.rate_hz) && prm.rate_hz > 0, "position_sensor: rate must be > 0 Hz");
   require(nonnegative(prm.delay_s), "position_sensor: delay must be finite and >= 0 s");
-  require(nonnegative(prm.position_noise_m) && nonnegative(prm.velocity_noise_mps) &&
-              nonnegative(prm.heading_noise_rad),
-          "position_sensor: noise standard deviations must be finite and >= 0");
+  require(
+      nonnegative(prm.position_noise_m) && nonnegative(prm.velocity_noise_mps) && nonnegative(prm.heading_noise_rad),
+      "position_sensor: noise standard deviations must be finite and >= 0");
   queue_.reserve_for(prm.rate_hz, prm.delay_s);
 }
 

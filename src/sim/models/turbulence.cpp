@@ -46,10 +46,18 @@ DrydenParams dryden_low_altitude(double altitude_m, TurbulenceSeverity severity)
   p.scale_m = Vec3<double>(L_uv_ft, L_uv_ft, h_ft) * foot_m;
   double w20_kt = 0;
   switch (severity) {
-    case TurbulenceSeverity::none: w20_kt = 0; break;
-    case TurbulenceSeverity::light: w20_kt = 15; break;
-    case TurbulenceSeverity::moderate: w20_kt = 30; break;
-    case TurbulenceSeverity::severe: w20_kt = 45; break;
+    case TurbulenceSeverity::none:
+      w20_kt = 0;
+      break;
+    case TurbulenceSeverity::light:
+      w20_kt = 15;
+      break;
+    case TurbulenceSeverity::moderate:
+      w20_kt = 30;
+      break;
+    case TurbulenceSeverity::severe:
+      w20_kt = 45;
+      break;
   }
   const double sigma_w = 0.1 * w20_kt * knot_mps;
   const double sigma_uv = sigma_w / std::pow(d, 0.4);
@@ -124,7 +132,8 @@ WindField::WindField(const WindParams& prm, double duration_s) {
       return L;
     };
     f.Q_chol = chol(Q);
-    f.c << sigma / std::sqrt(lambda) * (1 - std::sqrt(3.0)) * lambda * lambda, sigma / std::sqrt(lambda) * std::sqrt(3.0) * lambda;
+    f.c << sigma / std::sqrt(lambda) * (1 - std::sqrt(3.0)) * lambda * lambda,
+        sigma / std::sqrt(lambda) * std::sqrt(3.0) * lambda;
     const Eigen::Matrix2d P_chol = chol(P);
     const double n1 = normal.next(), n2 = normal.next();
     f.x = P_chol * Eigen::Vector2d(n1, n2);

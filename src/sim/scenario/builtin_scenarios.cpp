@@ -55,8 +55,8 @@ constexpr Builtin builtins[] = {
 
 std::string text_of(const Builtin& b) {
   return "# bioquad_sim scenario (docs/scenarios.md): the built-in '" + std::string(b.name) +
-         "'\nschema_version = " + std::to_string(scenario_schema_version) + "\nname = \"" + std::string(b.name) + "\"\ndescription = \"" +
-         std::string(b.description) + "\"\n" + std::string(paper_helix) + std::string(b.extra);
+         "'\nschema_version = " + std::to_string(scenario_schema_version) + "\nname = \"" + std::string(b.name) +
+         "\"\ndescription = \"" + std::string(b.description) + "\"\n" + std::string(paper_helix) + std::string(b.extra);
 }
 
 }  // namespace
@@ -72,7 +72,8 @@ std::optional<Scenario> builtin_scenario(std::string_view name) {
   for (const Builtin& b : builtins) {
     if (b.name != name) continue;
     std::string error;
-    std::optional<LoadedScenario> loaded = parse_scenario(text_of(b), "builtin:" + std::string(name), std::string(name), error);
+    std::optional<LoadedScenario> loaded =
+        parse_scenario(text_of(b), "builtin:" + std::string(name), std::string(name), error);
     if (!loaded) throw std::logic_error("built-in scenario does not load: " + error);  // a test proves it never does
     return std::move(loaded->scenario);
   }

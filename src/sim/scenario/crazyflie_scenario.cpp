@@ -27,23 +27,32 @@ class GainScaler {
 
   void number(const schema::Key& k, double& x) const {
     switch (kind(k)) {
-      case Kind::force: x *= mass_; break;
-      case Kind::torque: x *= inertia_.mean(); break;
-      case Kind::none: break;
+      case Kind::force:
+        x *= mass_;
+        break;
+      case Kind::torque:
+        x *= inertia_.mean();
+        break;
+      case Kind::none:
+        break;
     }
   }
   template <int N> void vector(const schema::Key& k, Eigen::Matrix<double, N, 1>& x) const {
     switch (kind(k)) {
-      case Kind::force: x *= mass_; break;
+      case Kind::force:
+        x *= mass_;
+        break;
       case Kind::torque:
         if constexpr (N == 3) x = x.cwiseProduct(inertia_);
         else x *= inertia_.mean();
         break;
-      case Kind::none: break;
+      case Kind::none:
+        break;
     }
   }
   void flag(const schema::Key&, bool&) const {}
-  template <typename Choice, std::size_t N> void choice(const schema::Key&, Choice&, const schema::Named<Choice> (&)[N]) const {}
+  template <typename Choice, std::size_t N>
+  void choice(const schema::Key&, Choice&, const schema::Named<Choice> (&)[N]) const {}
   template <typename T> void table(const schema::Key& k, T& sub) const {
     if constexpr (std::is_same_v<T, VehicleParams<double>>) {
       return;  // the controller's model: the vehicle itself, not a gain
@@ -59,7 +68,8 @@ class GainScaler {
   Kind kind(const schema::Key& k) const {
     std::string_view unit = k.unit;
     if (unit.empty() && inherited_ != nullptr) unit = inherited_;
-    if (unit.find("N m") != std::string_view::npos || unit.find("kg m^2") != std::string_view::npos) return Kind::torque;
+    if (unit.find("N m") != std::string_view::npos || unit.find("kg m^2") != std::string_view::npos)
+      return Kind::torque;
     if (unit.find('N') != std::string_view::npos || unit.find("kg") != std::string_view::npos) return Kind::force;
     return Kind::none;
   }
@@ -139,7 +149,8 @@ std::string figure_eight(const CrazyflieScaling& k) {
   std::string t;
   const int per_loop = 16, loops = 2;
   const double t_end = lead + loops * period + lead;
-  t += "duration_s = " + num(whole_log_periods(t_end)) + "\n\n[reference]\nkind = \"waypoints\"\npsi_rad = 0\nwaypoints = [\n";
+  t += "duration_s = " + num(whole_log_periods(t_end)) +
+       "\n\n[reference]\nkind = \"waypoints\"\npsi_rad = 0\nwaypoints = [\n";
   t += "  { t_s = 0, p_W = [0, 0, 0] },\n";
   for (int i = 0; i <= per_loop * loops; ++i) {
     const double s = period * i / per_loop, th = w * s;

@@ -50,10 +50,11 @@ std::string Disturbance::describe() const {
     part(text);
   }
   for (const DisturbanceSinusoid& s : sinusoids)
-    part("sinusoid (" + text::numbers(s.amplitude) + ") at " + text::number(s.frequency_hz) + " Hz, phase " + text::number(s.phase_rad) +
-         " rad");
+    part("sinusoid (" + text::numbers(s.amplitude) + ") at " + text::number(s.frequency_hz) + " Hz, phase " +
+         text::number(s.phase_rad) + " rad");
   for (const DisturbanceGust& g : gusts)
-    part("1-cos gust (" + text::numbers(g.peak) + ") from " + text::number(g.t_s) + " s for " + text::number(g.duration_s) + " s");
+    part("1-cos gust (" + text::numbers(g.peak) + ") from " + text::number(g.t_s) + " s for " +
+         text::number(g.duration_s) + " s");
   return out;
 }
 

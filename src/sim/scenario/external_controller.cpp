@@ -71,8 +71,7 @@ std::optional<std::string> set_controller_by_name(Scenario& s, std::string_view 
   auto crazyflie = [](std::string_view n) { return n.substr(0, crazyflie_prefix.size()) == crazyflie_prefix; };
   bool linked = false;
   for (std::string_view n : external_controller_names()) linked = linked || crazyflie(n);
-  if (crazyflie(name) && !linked)
-    return "controller " + (quote + text + quote) + ": " + crazyflie_how;
+  if (crazyflie(name) && !linked) return "controller " + (quote + text + quote) + ": " + crazyflie_how;
   return "unknown controller " + (quote + text + quote) + " (one of: " + text::join(all_controller_names()) + ")";
 }
 

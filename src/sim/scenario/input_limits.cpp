@@ -13,8 +13,7 @@ class Scanner {
   Scanner(std::string_view text, const InputLimits& limits) : text_(text), limits_(limits) {}
 
   std::optional<InputLimitError> run() {
-    if (text_.size() > limits_.max_bytes)
-      return InputLimitError{0, 0, size_limit_message(text_.size(), limits_)};
+    if (text_.size() > limits_.max_bytes) return InputLimitError{0, 0, size_limit_message(text_.size(), limits_)};
     in_key_ = true;
     while (i_ < text_.size()) {
       const char c = text_[i_];
@@ -26,7 +25,8 @@ class Scanner {
         if (stack_.empty()) start_key();
         advance();
       } else if (in_key_ && c == '.') {
-        if (++key_parts_ > limits_.max_key_parts) return error("a dotted key of more than " + std::to_string(limits_.max_key_parts) + " parts");
+        if (++key_parts_ > limits_.max_key_parts)
+          return error("a dotted key of more than " + std::to_string(limits_.max_key_parts) + " parts");
         advance();
       } else if (in_key_ && c == '=') {
         in_key_ = false;
@@ -40,7 +40,8 @@ class Scanner {
           continue;
         }
         stack_.push_back(c);
-        if (stack_.size() > limits_.max_nesting) return error("arrays or inline tables nested more than " + std::to_string(limits_.max_nesting) + " deep");
+        if (stack_.size() > limits_.max_nesting)
+          return error("arrays or inline tables nested more than " + std::to_string(limits_.max_nesting) + " deep");
         advance();
         if (c == '{') start_key();
       } else if (c == ']' || c == '}') {

@@ -13,7 +13,8 @@ ReferenceSample<double> Step::sample(double t) const noexcept {
 
 Waypoints::Waypoints(std::vector<Waypoint> waypoints, double psi_rad)
     : waypoints_(std::move(waypoints)), psi_rad_(psi_rad) {
-  for (std::size_t i = 0; i + 1 < waypoints_.size(); ++i) segments_.push_back(segment(waypoints_[i], waypoints_[i + 1]));
+  for (std::size_t i = 0; i + 1 < waypoints_.size(); ++i)
+    segments_.push_back(segment(waypoints_[i], waypoints_[i + 1]));
 }
 
 // The quintic with p, v, a given at s = 0 and s = T (the minimum-jerk solution between those states):

@@ -47,7 +47,8 @@ bool attitude_singular(const SafetyLimits& limits, double theta) noexcept {
   // The common case without a libm call: for |theta| <= 1, cos(theta) >= cos(1) = 0.54 > 0.5, above the
   // default floor and above sin(margin) for every margin below 0.5 rad (sin(m) <= m).
   if (theta * theta <= 1 && (!limits.euler_margin_rad || *limits.euler_margin_rad < 0.5)) return false;
-  const double floor = limits.euler_margin_rad ? std::sin(*limits.euler_margin_rad) : Constants<double>::singularity_cos();
+  const double floor =
+      limits.euler_margin_rad ? std::sin(*limits.euler_margin_rad) : Constants<double>::singularity_cos();
   return !(std::cos(theta) > floor);
 }
 

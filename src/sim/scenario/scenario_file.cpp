@@ -41,7 +41,8 @@ bool choose(TableReader& t, std::string_view key, const Named<Choice> (&choices)
     }
     names.emplace_back(std::string("\"") + c.name + "\"");
   }
-  throw LoadFailure{t.path().empty() ? std::string(key) : t.path() + "." + std::string(key), {},
+  throw LoadFailure{t.path().empty() ? std::string(key) : t.path() + "." + std::string(key),
+                    {},
                     "unknown value \"" + text + "\" (one of: " + join(names) + ")"};
 }
 
@@ -73,7 +74,9 @@ class Reader {
     long long value = 0;
     if (!given(k, t_.integer(k.name, value))) return;
     // a TOML integer is at most 2^63 - 1 = max_seed; a larger one is refused by the parse (seed_overflow)
-    if (value < 0) t_.fail_value(k.name, std::string("must be a whole number in ") + seed_range_text + " (got " + std::to_string(value) + ")");
+    if (value < 0)
+      t_.fail_value(
+          k.name, std::string("must be a whole number in ") + seed_range_text + " (got " + std::to_string(value) + ")");
     x = std::uint64_t(value);
   }
   template <typename T> void table(const Key& k, T& sub) {
@@ -114,7 +117,8 @@ class Reader {
 void read_controller(TableReader& t, Scenario& s) {
   std::string name;
   if (t.text("name", name))
-    if (std::optional<std::string> why = set_controller_by_name(s, name)) throw LoadFailure{"controller.name", {}, *why};
+    if (std::optional<std::string> why = set_controller_by_name(s, name))
+      throw LoadFailure{"controller.name", {}, *why};
   Reader r(t);
   Schema<LoopRates>::fields(r, s.loop_rates);
   Schema<ControllerParams<double>>::fields(r, s.controller);
@@ -249,10 +253,12 @@ std::optional<LoadedScenario> parse_scenario(std::string_view text, const std::s
   loaded.origin = origin;
   loaded.scenario = default_scenario(default_name);
   if (const auto at = detail::first_non_ascii(text)) {
-    error = detail::format_error(origin, *at, "", "a non-ASCII character: scenario files are ASCII (docs/scenarios.md)");
+    error =
+        detail::format_error(origin, *at, "", "a non-ASCII character: scenario files are ASCII (docs/scenarios.md)");
     return std::nullopt;
   }
-  if (const auto e = check_input_limits(text)) return error = detail::format_error(origin, {e->line, e->column}, "", e->message), std::nullopt;
+  if (const auto e = check_input_limits(text))
+    return error = detail::format_error(origin, {e->line, e->column}, "", e->message), std::nullopt;
   try {
     const toml::table root = toml::parse(text, origin);
     // The preset first: every other key overrides what it sets (an unknown name is refused below).
@@ -269,7 +275,8 @@ std::optional<LoadedScenario> parse_scenario(std::string_view text, const std::s
     return std::nullopt;
   } catch (const LoadFailure& f) {
     // A failure without a position (a value read fine but not accepted) is located like a validate() error.
-    error = f.where.line > 0 ? detail::format_error(origin, f.where, f.key, f.message) : loaded.locate({f.key, f.message});
+    error =
+        f.where.line > 0 ? detail::format_error(origin, f.where, f.key, f.message) : loaded.locate({f.key, f.message});
     return std::nullopt;
   }
   if (auto problem = validate(loaded.scenario)) {

@@ -17,7 +17,8 @@ namespace bioquad::sim {
 
 std::optional<std::string> read_regular_file(const std::string& path, std::string& error, const char* what,
                                              std::uintmax_t max_bytes) {
-  const std::string cannot = std::string("cannot read ") + (what != nullptr ? std::string(what) + " " : "") + "'" + path + "': ";
+  const std::string cannot =
+      std::string("cannot read ") + (what != nullptr ? std::string(what) + " " : "") + "'" + path + "': ";
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
   if (fd < 0) {
     error = cannot + std::strerror(errno);

@@ -45,7 +45,9 @@ class Collect {
   }
   void flag(const Key&, bool&) {}
   template <typename Choice, std::size_t N> void choice(const Key&, Choice&, const schema::Named<Choice> (&)[N]) {}
-  void optional_number(const Key& k, std::optional<double>& x) { out_.push_back({prefix_ + k.name, k, nullptr, 1, &x, nullptr}); }
+  void optional_number(const Key& k, std::optional<double>& x) {
+    out_.push_back({prefix_ + k.name, k, nullptr, 1, &x, nullptr});
+  }
   void count(const Key& k, int& x) {
     Entry e{prefix_ + k.name, k, nullptr, 1, nullptr, nullptr};
     e.count = &x;
@@ -101,7 +103,8 @@ class Index {
     } else {
       std::visit(
           [&](auto& table) {
-            if constexpr (!std::is_same_v<std::decay_t<decltype(table)>, Waypoints>) collect(entries_, sec.prefix(), table);
+            if constexpr (!std::is_same_v<std::decay_t<decltype(table)>, Waypoints>)
+              collect(entries_, sec.prefix(), table);
           },
           r);
     }
@@ -156,8 +159,7 @@ class Index {
   void write_back(const Entry& e) {
     if (in(e, &noise_, sizeof noise_)) s_.noise = noise_;
     if (in(e, &motor_, sizeof motor_)) s_.motor = motor_;
-    if (waypoints_ && e.path.compare(0, 10, "reference.") == 0)
-      s_.reference = schema::reference_of(*waypoints_);
+    if (waypoints_ && e.path.compare(0, 10, "reference.") == 0) s_.reference = schema::reference_of(*waypoints_);
   }
   /// Whether a set through e creates a section the scenario lacks (write_back() adds [noise] or [motor]
   /// with the defaults this index took, the motor's from the plant as it was then).
@@ -169,8 +171,9 @@ class Index {
 
  private:
   static bool in(const Entry& e, const void* begin, std::size_t size) {
-    const char* p = e.data ? reinterpret_cast<const char*>(e.data)
-                           : e.seed ? reinterpret_cast<const char*>(e.seed) : reinterpret_cast<const char*>(e.limit);
+    const char* p = e.data   ? reinterpret_cast<const char*>(e.data)
+                    : e.seed ? reinterpret_cast<const char*>(e.seed)
+                             : reinterpret_cast<const char*>(e.limit);
     const char* b = static_cast<const char*>(begin);
     return p >= b && p < b + size;
   }
@@ -209,7 +212,8 @@ std::string accepted(const Bounds& b, bool vector) {
   const bool lo = std::isfinite(b.lo), hi = std::isfinite(b.hi);
   std::string out;
   if (b.text != nullptr) out = std::string("in ") + b.text;
-  else if (lo && hi) out = std::string(b.lo_open ? "(" : "[") + shortest(b.lo) + ", " + shortest(b.hi) + (b.hi_open ? ")" : "]");
+  else if (lo && hi)
+    out = std::string(b.lo_open ? "(" : "[") + shortest(b.lo) + ", " + shortest(b.hi) + (b.hi_open ? ")" : "]");
   else if (lo) out = std::string(b.lo_open ? "> " : ">= ") + shortest(b.lo);
   else if (hi) out = std::string(b.hi_open ? "< " : "<= ") + shortest(b.hi);
   else out = "finite";
@@ -236,7 +240,9 @@ class Rows {
     }
     row(k, current, all);
   }
-  void optional_number(const Key& k, const std::optional<double>& x) { row(k, x ? shortest(*x) : "none", accepted(k.bounds, false)); }
+  void optional_number(const Key& k, const std::optional<double>& x) {
+    row(k, x ? shortest(*x) : "none", accepted(k.bounds, false));
+  }
   void seed(const Key& k, std::uint64_t n) {
     row(k, k.required ? "required" : std::to_string(n), std::string("a whole number in ") + seed_range_text);
   }
@@ -337,8 +343,7 @@ class Undocumented {
     const std::string name = *sec.key == '\0' ? "top" : sec.key;
     // a section is documented by its own table or by tables of its parts ("reference.helix")
     if (doc_.find("<!-- schema:" + name + " -->") == std::string::npos &&
-        doc_.find("<!-- schema:" + name + ".") == std::string::npos &&
-        (missing.empty() || missing.back() != name))
+        doc_.find("<!-- schema:" + name + ".") == std::string::npos && (missing.empty() || missing.back() != name))
       missing.push_back(name);
   }
 
@@ -416,11 +421,15 @@ class TomlWriter {
     template <int N> void vector(const Key& k, const Eigen::Matrix<double, N, 1>& v) { add(k, array_text(v)); }
 
    private:
-    void add(const Key& k, const std::string& v) { out_ += (out_.empty() ? "" : ", ") + std::string(k.name) + " = " + v; }
+    void add(const Key& k, const std::string& v) {
+      out_ += (out_.empty() ? "" : ", ") + std::string(k.name) + " = " + v;
+    }
     std::string& out_;
   };
 
-  void line(const Key& k, const std::string& value) { out_ += std::string(k.name) + " = " + value + "  # " + comment_of(k) + "\n"; }
+  void line(const Key& k, const std::string& value) {
+    out_ += std::string(k.name) + " = " + value + "  # " + comment_of(k) + "\n";
+  }
   /// A key's comment, of a line or of a [table] header: "[unit] description".
   static std::string comment_of(const Key& k) {
     return (k.unit[0] != '\0' ? std::string("[") + k.unit + "] " : std::string()) + k.description;
@@ -548,8 +557,9 @@ std::optional<std::string> regenerate_key_tables(const std::string& doc, std::st
   Undocumented undocumented(doc);
   schema::scenario_sections(undocumented, d);
   if (!undocumented.missing.empty()) {
-    if (error) *error = "no schema table for the section '" + undocumented.missing.front() + "' (<!-- schema:" +
-                        undocumented.missing.front() + " --> ... <!-- /schema -->)";
+    if (error)
+      *error = "no schema table for the section '" + undocumented.missing.front() +
+               "' (<!-- schema:" + undocumented.missing.front() + " --> ... <!-- /schema -->)";
     return std::nullopt;
   }
   return out + doc.substr(at);
@@ -604,7 +614,9 @@ class TomlSections {
   }
 
  private:
-  template <typename T> void table(const schema::Section& sec, const T& x) { toml_table(out_, sec.key, sec.comment, x); }
+  template <typename T> void table(const schema::Section& sec, const T& x) {
+    toml_table(out_, sec.key, sec.comment, x);
+  }
   std::string& out_;
   bool top_;
 };

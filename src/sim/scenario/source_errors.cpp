@@ -95,7 +95,8 @@ std::string IntegerOverflow::message() const {
 
 /// The one-line description of a failed parse: toml++ gives the position of the syntax error.
 std::string syntax_error(const std::string& origin, std::string_view text, const toml::parse_error& e) {
-  if (const std::optional<IntegerOverflow> o = integer_overflow(text, e)) return format_error(origin, o->at, o->key, o->message());
+  if (const std::optional<IntegerOverflow> o = integer_overflow(text, e))
+    return format_error(origin, o->at, o->key, o->message());
   std::string what(e.description());
   for (char& c : what)
     if (c == '\n') c = ' ';

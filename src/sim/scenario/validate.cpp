@@ -17,7 +17,6 @@ using text::format;
 using text::number;
 using text::numbers;
 
-
 /// x is a whole number >= 1, up to rounding of the decimal inputs it came from: within 8 rounding units
 /// (a product or quotient of two decimals is off by at most about 2), so 0.3 s at 10 Hz is 3 steps but
 /// 10000.000001 s at 1 Hz is refused instead of being run as 10000 s.
@@ -47,13 +46,15 @@ using schema::Schema;
 /// The message of a value outside its schema bounds (schema_tables.hpp).
 std::string bound_text(const Bounds& b, bool vector) {
   const bool lo = std::isfinite(b.lo), hi = std::isfinite(b.hi);
-  if (b.text != nullptr) return std::string("must be in ") + b.text + (vector ? " in every element" : "") + (b.why ? std::string(": ") + b.why : "");
+  if (b.text != nullptr)
+    return std::string("must be in ") + b.text + (vector ? " in every element" : "") +
+           (b.why ? std::string(": ") + b.why : "");
   if (vector) {
     if (!lo && !hi) return "must be finite in every element";
     if (lo && !hi) return std::string("must be ") + (b.lo_open ? "> " : ">= ") + number(b.lo) + " in every element";
     if (!lo && hi) return std::string("must be ") + (b.hi_open ? "< " : "<= ") + number(b.hi) + " in every element";
-    return "must be in " + std::string(b.lo_open ? "(" : "[") + number(b.lo) + ", " + number(b.hi) + (b.hi_open ? ")" : "]") +
-           " in every element";
+    return "must be in " + std::string(b.lo_open ? "(" : "[") + number(b.lo) + ", " + number(b.hi) +
+           (b.hi_open ? ")" : "]") + " in every element";
   }
   if (lo && !hi) return std::string("must be a finite number ") + (b.lo_open ? "> " : ">= ") + number(b.lo);
   if (!lo && hi) return std::string("must be a finite number ") + (b.hi_open ? "< " : "<= ") + number(b.hi);
@@ -72,7 +73,8 @@ class BoundsCheck {
     const std::string key = prefix_ + k.name;
     if (b.text == nullptr && std::isfinite(b.lo) && std::isfinite(b.hi)) {  // a closed range of numbers
       c_.require(std::isfinite(x), key, "must be a finite number (got " + number_text(x) + ")");
-      c_.require(b.contains(x), key, number_text(x) + " is out of range [" + number_text(b.lo) + ", " + number_text(b.hi) + "]");
+      c_.require(b.contains(x), key,
+                 number_text(x) + " is out of range [" + number_text(b.lo) + ", " + number_text(b.hi) + "]");
       return;
     }
     c_.require(b.contains(x), key, bound_text(b, false) + " (got " + number_text(x) + ")");
@@ -126,10 +128,9 @@ template <typename T> void check_bounds(Checks& c, const std::string& prefix, co
 void check_rotor_speeds(Checks& c, const std::string& p, const VehicleParams<double>& v) {
   if (v.rotor_speed_max_radps > v.rotor_speed_min_radps) return;
   c.require(v.rotor_speed_max_radps > v.rotor_speed_min_radps, p + "rotor_speed_max_radps",
-            "must exceed rotor_speed_min_radps (" + number(v.rotor_speed_max_radps) + " <= " +
-                number(v.rotor_speed_min_radps) + ")");
+            "must exceed rotor_speed_min_radps (" + number(v.rotor_speed_max_radps) +
+                " <= " + number(v.rotor_speed_min_radps) + ")");
 }
-
 
 /// [P] Eq. (8): the filter starts at E = 0 and stays inside [D, B] only if D <= 0 <= B (the bounds), D < B.
 void check_filter(Checks& c, const std::string& p, const ShuntingParams<double>& f) {
@@ -146,7 +147,7 @@ void check_controller(Checks& c, const ControllerParams<double>& k) {
   const RateParams<double>& r = k.rate;
   if (!(r.delta_lower.array() <= r.delta_upper.array()).all())
     c.require(false, "controller.rate.delta_lower",
-            "must not exceed delta_upper in any element (got " + numbers(r.delta_lower) + ")");
+              "must not exceed delta_upper in any element (got " + numbers(r.delta_lower) + ")");
   check_filter(c, "controller.rate.bsmc.filter", r.bsmc.filter);
   check_filter(c, "controller.rate.fbsmc.filter", r.fbsmc.filter);
 }
@@ -172,8 +173,8 @@ void check_timing(Checks& c, const Scenario& s) {
   c.require(s.log_rate_hz <= s.control_rate_hz, "log_rate_hz",
             format("log rate %g Hz exceeds the control rate %g Hz", s.log_rate_hz, s.control_rate_hz));
   c.require(whole_count(s.control_rate_hz / s.log_rate_hz), "log_rate_hz",
-            format("log rate %.15g Hz does not divide the control rate %.15g Hz into a whole number of steps", s.log_rate_hz,
-                   s.control_rate_hz));
+            format("log rate %.15g Hz does not divide the control rate %.15g Hz into a whole number of steps",
+                   s.log_rate_hz, s.control_rate_hz));
   c.require(whole_count(s.duration_s * s.log_rate_hz), "duration_s",
             format("duration %.15g s is not a whole number of log periods (1/%.15g s)", s.duration_s, s.log_rate_hz));
 }
@@ -254,7 +255,6 @@ void check_initial_state(Checks& c, const Scenario& s) {
   if (l.tilt_max_rad)
     c.require(tilt_rad(x.euler) <= *l.tilt_max_rad, "initial_state.euler",
               format("the tilt %g rad starts above limits.tilt_max_rad = %g rad", tilt_rad(x.euler), *l.tilt_max_rad));
-
 }
 
 /// The start within limits.tracking_error_max_m of the reference (after the reference is checked).
@@ -283,14 +283,15 @@ void check_wind(Checks& c, const WindParams& w) {
 
 void check_estimator(Checks& c, const Scenario& s) {
   if (s.estimator == EstimatorKind::truth) return;
-  c.require(!s.noise, "noise", "cannot be combined with an estimator: the sensors' errors are set in [imu] and "
-                               "[position_sensor]");
+  c.require(!s.noise, "noise",
+            "cannot be combined with an estimator: the sensors' errors are set in [imu] and "
+            "[position_sensor]");
 }
 
 void check_sensor_rate(Checks& c, const std::string& key, double rate_hz, double control_rate_hz) {
-  c.require(whole_count(control_rate_hz / rate_hz), key,
-            format("must divide control_rate_hz = %g Hz (a whole number of control periods per sample)",
-                   control_rate_hz));
+  c.require(
+      whole_count(control_rate_hz / rate_hz), key,
+      format("must divide control_rate_hz = %g Hz (a whole number of control periods per sample)", control_rate_hz));
 }
 
 void check_position_sensor(Checks& c, const Scenario& s) {
@@ -363,7 +364,8 @@ std::optional<ScenarioError> validate(const Scenario& s) {
   if (!s.external_controller.empty()) {  // an external controller's own requirements (external_controller.hpp)
     const ExternalControllerEntry* e = find_external_controller(s.external_controller);
     Scenario named = s;
-    if (e == nullptr) return ScenarioError{"controller.name", set_controller_by_name(named, s.external_controller).value_or("")};
+    if (e == nullptr)
+      return ScenarioError{"controller.name", set_controller_by_name(named, s.external_controller).value_or("")};
     if (e->check) return e->check(s);
   }
   return std::nullopt;

@@ -4,8 +4,8 @@
 // state_t and sensorData_t, as the driver handed them to the controller, are written with the crazyflie
 // preset's bb-fbsmc gains (controller_params() of that scenario: [P]'s gains by scale_gains()) for the
 // out-of-tree pair. Every tick it checks that the record rebuilds the driver's three structs byte for byte
-// (replay_format.hpp's unpack_inputs()). It also writes the PID's commands in that flight (outputs.bin's layout, one controller):
-// the host replay must give them again bit for bit (m4f_report.py), so the file holds all the PID read.
+// (replay_format.hpp's unpack_inputs()). It also writes the PID's commands in that flight (outputs.bin's layout, one
+// controller): the host replay must give them again bit for bit (m4f_report.py), so the file holds all the PID read.
 //
 //   bioquad_cf_m4f_record <ticks> <inputs.bin> <flown.bin>
 // Exit status: 0 written; 1 the flight or the check failed, or the file could not be written; 2 usage.
@@ -72,7 +72,8 @@ int main(int argc, char** argv) {
       sensorData_t sd;
       if (unpack_inputs(x, sp, st, sd) != cf.tick() - 1 || std::memcmp(&sp, &cf.setpoint(), sizeof(sp)) != 0 ||
           std::memcmp(&st, &cf.state(), sizeof(st)) != 0 || std::memcmp(&sd, &cf.sensors(), sizeof(sd)) != 0) {
-        std::fprintf(stderr, "bioquad_cf_m4f_record: the record does not rebuild the driver's structs at tick %ld\n", i);
+        std::fprintf(stderr, "bioquad_cf_m4f_record: the record does not rebuild the driver's structs at tick %ld\n",
+                     i);
         return 1;
       }
       flown[std::size_t(i)] = cf.control();

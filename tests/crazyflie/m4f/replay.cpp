@@ -87,9 +87,15 @@ bool read_header(int in, InputHeader& h) {
 void call(int c, control_t& control, const setpoint_t& sp, const sensorData_t& s, const state_t& st,
           std::uint32_t tick) {
   switch (c) {
-    case 0: controllerPid(&control, &sp, &s, &st, tick); break;
-    case 1: controllerMellinger(&g_mellinger, &control, &sp, &s, &st, tick); break;
-    default: controllerOutOfTree(&control, &sp, &s, &st, tick); break;
+    case 0:
+      controllerPid(&control, &sp, &s, &st, tick);
+      break;
+    case 1:
+      controllerMellinger(&g_mellinger, &control, &sp, &s, &st, tick);
+      break;
+    default:
+      controllerOutOfTree(&control, &sp, &s, &st, tick);
+      break;
   }
 }
 
@@ -99,8 +105,12 @@ bool replay(int c, const char* in_path, int out) {
   InputHeader h{};
   if (in < 0 || !read_header(in, h)) return false;
   switch (c) {
-    case 0: controllerPidInit(); break;
-    case 1: controllerMellingerInit(&g_mellinger); break;
+    case 0:
+      controllerPidInit();
+      break;
+    case 1:
+      controllerMellingerInit(&g_mellinger);
+      break;
     default: {
       bioquad::ControllerParams<bioquad_oot::Scalar> p;
       if (!load_gains(g_gains, h.n_gains, p)) {

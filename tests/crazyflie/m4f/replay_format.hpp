@@ -24,7 +24,7 @@ inline constexpr const char* kControllerNames[kControllers] = {"cf-pid", "cf-mel
 inline constexpr int kInputFloats = 33;
 inline constexpr int kOutputFloats = 5;
 inline constexpr const char* kOutputNames[kOutputFloats] = {"mode", "thrust", "roll_or_tau_x", "pitch_or_tau_y",
-                                                             "yaw_or_tau_z"};
+                                                            "yaw_or_tau_z"};
 
 struct InputHeader {
   char magic[8];
@@ -40,21 +40,40 @@ struct OutputHeader {
 /// What the driver (src/sim/crazyflie/crazyflie_stabilizer.cpp) hands a controller at one tick: the tick, the
 /// full-state setpoint's position, velocity, acceleration and yaw, the state's attitude, quaternion, position,
 /// velocity and acceleration, the IMU's rates and specific force.
-inline void pack_inputs(std::uint32_t tick, const setpoint_t& sp, const state_t& st, const sensorData_t& s,
-                        float* x) {
+inline void pack_inputs(std::uint32_t tick, const setpoint_t& sp, const state_t& st, const sensorData_t& s, float* x) {
   const float v[kInputFloats] = {float(tick),
-                                 sp.position.x, sp.position.y, sp.position.z,
-                                 sp.velocity.x, sp.velocity.y, sp.velocity.z,
-                                 sp.acceleration.x, sp.acceleration.y, sp.acceleration.z,
+                                 sp.position.x,
+                                 sp.position.y,
+                                 sp.position.z,
+                                 sp.velocity.x,
+                                 sp.velocity.y,
+                                 sp.velocity.z,
+                                 sp.acceleration.x,
+                                 sp.acceleration.y,
+                                 sp.acceleration.z,
                                  sp.attitude.yaw,
-                                 st.attitude.roll, st.attitude.pitch, st.attitude.yaw,
-                                 st.attitudeQuaternion.w, st.attitudeQuaternion.x, st.attitudeQuaternion.y,
+                                 st.attitude.roll,
+                                 st.attitude.pitch,
+                                 st.attitude.yaw,
+                                 st.attitudeQuaternion.w,
+                                 st.attitudeQuaternion.x,
+                                 st.attitudeQuaternion.y,
                                  st.attitudeQuaternion.z,
-                                 st.position.x, st.position.y, st.position.z,
-                                 st.velocity.x, st.velocity.y, st.velocity.z,
-                                 st.acc.x, st.acc.y, st.acc.z,
-                                 s.gyro.x, s.gyro.y, s.gyro.z,
-                                 s.acc.x, s.acc.y, s.acc.z};
+                                 st.position.x,
+                                 st.position.y,
+                                 st.position.z,
+                                 st.velocity.x,
+                                 st.velocity.y,
+                                 st.velocity.z,
+                                 st.acc.x,
+                                 st.acc.y,
+                                 st.acc.z,
+                                 s.gyro.x,
+                                 s.gyro.y,
+                                 s.gyro.z,
+                                 s.acc.x,
+                                 s.acc.y,
+                                 s.acc.z};
   std::memcpy(x, v, sizeof(v));
 }
 

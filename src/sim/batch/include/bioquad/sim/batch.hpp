@@ -50,9 +50,9 @@ struct BatchOptions {
 std::vector<BatchRun> run_batch(const std::vector<Scenario>& flights, const BatchOptions& options = {});
 
 /// Campaigns on the batched engine (CampaignRun::group, docs/campaign.md "Engines"): the flights that
-/// batch_unsupported() accepts fly in lane groups, the others on the single-drone simulator (fly_campaign_flight); the rows say which flew each.
-/// Trajectories: every one from the lane groups (Trajectories::all), a failed flight's by flying it again
-/// alone on the same engine (failed): the same numbers (a drone's flight does not depend on its lane
+/// batch_unsupported() accepts fly in lane groups, the others on the single-drone simulator (fly_campaign_flight); the
+/// rows say which flew each. Trajectories: every one from the lane groups (Trajectories::all), a failed flight's by
+/// flying it again alone on the same engine (failed): the same numbers (a drone's flight does not depend on its lane
 /// neighbours).
 void fly_campaign_group(const Campaign& c, std::size_t ci, const std::vector<FlightSample>& flights,
                         const CampaignRun& run, std::vector<FlightRow>& rows);
@@ -77,10 +77,10 @@ class BatchEnv {
   struct Options {
     BatchAction action = BatchAction::rotor_speeds;
     unsigned threads = 1;
-    double start_spread_m = 0.5;      ///< a reset puts the drone uniformly within this of the scenario's start [m]
-    double max_rate_radps = 10;       ///< thrust_rates: |w_c| per axis at |a| = 1 [rad/s]
+    double start_spread_m = 0.5;  ///< a reset puts the drone uniformly within this of the scenario's start [m]
+    double max_rate_radps = 10;   ///< thrust_rates: |w_c| per axis at |a| = 1 [rad/s]
     RateLaw rate_law = RateLaw::bio_sliding_mode_firmware;  ///< thrust_rates: the law that tracks the rates
-    double duration_s = 0;            ///< an episode's length (truncation) [s]; 0: the scenario's duration
+    double duration_s = 0;  ///< an episode's length (truncation) [s]; 0: the scenario's duration
   };
   /// The scenario's plant, start, helix, constant disturbances and safety limits; its rate and substeps
   /// (always RK4: its integrator method is not used), and its controller's model and rate gains for
@@ -99,8 +99,8 @@ class BatchEnv {
   /// action ignored, reward 0, both flags false).
   void step(const float* actions);
 
-  const float* observations() const noexcept;  ///< size() x observation_size
-  const double* rewards() const noexcept;      ///< -|p_W - p_d| - 0.1 |w_B| per step, per drone
+  const float* observations() const noexcept;       ///< size() x observation_size
+  const double* rewards() const noexcept;           ///< -|p_W - p_d| - 0.1 |w_B| per step, per drone
   const std::uint8_t* terminated() const noexcept;  ///< left the scenario's safety limits or not finite
   const std::uint8_t* truncated() const noexcept;   ///< reached the episode's length
   const double* times() const noexcept;             ///< each drone's time in its episode [s]

@@ -45,9 +45,9 @@ const char* apply_name(Apply a) noexcept;
 struct Distribution {
   DistributionKind kind = DistributionKind::fixed;
   Apply apply = Apply::absolute;
-  double value = 0;          ///< fixed
-  double min = 0, max = 0;   ///< uniform, log_uniform, truncated_normal (the truncation)
-  double mean = 0, sd = 0;   ///< normal, truncated_normal
+  double value = 0;            ///< fixed
+  double min = 0, max = 0;     ///< uniform, log_uniform, truncated_normal (the truncation)
+  double mean = 0, sd = 0;     ///< normal, truncated_normal
   std::vector<double> values;  ///< choice (equally likely)
   /// The support of x, [lo, hi] (normal: infinite).
   std::pair<double, double> support() const noexcept;
@@ -55,17 +55,15 @@ struct Distribution {
 
 /// One distributed key: every element of a vector key draws its own number.
 struct Variation {
-  std::string key;            ///< the path as written, e.g. "vehicle.inertia_kgm2[2]" or "noise.position_m"
-  std::size_t elements = 1;   ///< how many elements the path addresses
-  double lo = 0, hi = 0;      ///< the key's valid range per element
+  std::string key;                        ///< the path as written, e.g. "vehicle.inertia_kgm2[2]" or "noise.position_m"
+  std::size_t elements = 1;               ///< how many elements the path addresses
+  double lo = 0, hi = 0;                  ///< the key's valid range per element
   bool lo_open = false, hi_open = false;  ///< a bound itself excluded ("> 0")
   std::string unit;
   Distribution distribution;
-  std::vector<double> base;   ///< the base scenario's value of each element
+  std::vector<double> base;  ///< the base scenario's value of each element
   /// x is inside the key's valid range (false for NaN).
-  bool contains(double x) const noexcept {
-    return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
-  }
+  bool contains(double x) const noexcept { return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi); }
   /// The range as text, e.g. "(0, inf)" or "[0, 1]".
   std::string range_text() const;
 };
@@ -87,7 +85,7 @@ enum class Trajectories { none, failed, all };
 const char* trajectories_name(Trajectories t) noexcept;
 
 struct Campaign {
-  std::string origin;       ///< the file (or the name given to parse_campaign)
+  std::string origin;  ///< the file (or the name given to parse_campaign)
   std::string name;
   std::string base;         ///< the base scenario as written: a built-in name or a FILE.toml
   std::string base_origin;  ///< "builtin:NAME" or the resolved file path
@@ -147,16 +145,16 @@ const char* engine_name(Engine e) noexcept;
 
 struct FlightRow {
   long long flight = 0;
-  std::size_t controller = 0;     ///< index into Campaign::controllers
-  std::string status;             ///< complete, fault, stopped or invalid
+  std::size_t controller = 0;  ///< index into Campaign::controllers
+  std::string status;          ///< complete, fault, stopped or invalid
   bool pass = false;
   Fault cause = Fault::none;
-  std::string reason;             ///< the fault or why the flight is invalid ("" otherwise)
+  std::string reason;  ///< the fault or why the flight is invalid ("" otherwise)
   Metrics metrics;
-  RunResult result;               ///< the simulator's (default for an invalid flight)
+  RunResult result;                ///< the simulator's (default for an invalid flight)
   Engine engine = Engine::scalar;  ///< what flew it
-  long long samples = 0;          ///< control samples flown (drone-steps)
-  std::string csv;                ///< the row, formatted by format_row, ending in '\n'
+  long long samples = 0;           ///< control samples flown (drone-steps)
+  std::string csv;                 ///< the row, formatted by format_row, ending in '\n'
 };
 
 /// Where flight f's trajectory with controller ci goes in dir.

@@ -19,11 +19,11 @@ namespace bioquad::sim {
 
 /// The text of a rows file split into its parts.
 struct RowsFile {
-  std::vector<std::string> meta;  ///< the metadata lines, without "# "
-  std::string header;             ///< the line of column names
-  std::vector<std::string> rows;  ///< the complete rows (each ended by a newline in the file)
-  bool partial = false;           ///< the last line has no newline (cut by a kill)
-  std::size_t complete_bytes = 0; ///< length of the text up to the last newline
+  std::vector<std::string> meta;   ///< the metadata lines, without "# "
+  std::string header;              ///< the line of column names
+  std::vector<std::string> rows;   ///< the complete rows (each ended by a newline in the file)
+  bool partial = false;            ///< the last line has no newline (cut by a kill)
+  std::size_t complete_bytes = 0;  ///< length of the text up to the last newline
   /// The value of metadata key, "" if absent.
   std::string meta_value(const std::string& key) const;
 };
@@ -53,8 +53,7 @@ class RowsWriter {
   /// writer: a second process on it is refused. On failure: nullopt, `error` (one line) and `io` set when
   /// the problem was writing (exit 3), not the input (exit 2).
   static std::optional<RowsWriter> open(const std::string& path, const std::string& header, bool resume,
-                                        const RowsScope& scope, std::set<RowKey>& done, std::string& error,
-                                        bool& io);
+                                        const RowsScope& scope, std::set<RowKey>& done, std::string& error, bool& io);
   /// Appends one row (text ending in '\n'); false with the errno kept (the first failure sticks).
   bool append(const std::string& row);
   /// Closes the file: false (with error()) if a write or the close failed.

@@ -23,8 +23,8 @@ struct Sample {
   const PlantState<double>& measured;  ///< what the controller was given: the state plus sensor noise, or the
                                        ///< estimate (estimator = "complementary")
   const CascadeOutput<double>& control;
-  const Vec3<double>& dv_W;            ///< force disturbance [N]
-  const Vec3<double>& dtau_B;          ///< torque disturbance [N m]
+  const Vec3<double>& dv_W;               ///< force disturbance [N]
+  const Vec3<double>& dtau_B;             ///< torque disturbance [N m]
   const Vec4<double>& rotor_speed_radps;  ///< the plant's rotor speeds at t_k (with motor lag, its states)
   const Vec3<double>& wind_W;             ///< the wind (velocity of the air) at t_k, world frame [m/s]
 };
@@ -88,8 +88,8 @@ enum class Fault {
   controller_rejected,  ///< the controller refused its input (bioquad::StepResult)
   altitude_limit,
   tilt_limit,
-  rotor_saturation,     ///< the rotors stayed at their limits longer than SafetyLimits::saturation_max_s
-  tracking_error,       ///< farther from the reference than SafetyLimits::tracking_error_max_m
+  rotor_saturation,  ///< the rotors stayed at their limits longer than SafetyLimits::saturation_max_s
+  tracking_error,    ///< farther from the reference than SafetyLimits::tracking_error_max_m
 };
 const char* fault_name(Fault f) noexcept;
 /// True for the faults that are a scenario's safety limit rather than a failure of the simulation.
@@ -99,11 +99,11 @@ struct RunResult {
   RunStatus status = RunStatus::complete;
   double t_end_s = 0;  ///< time of the last sample delivered to the observer
   Fault cause = Fault::none;
-  double fault_t_s = 0;                  ///< when the fault was found (fault only)
-  PlantState<double> fault_state;        ///< the plant's state then (fault only)
-  std::string fault;   ///< one line: "at t = ... s: <what>; state p_W = (...) ..." (fault only)
+  double fault_t_s = 0;            ///< when the fault was found (fault only)
+  PlantState<double> fault_state;  ///< the plant's state then (fault only)
+  std::string fault;               ///< one line: "at t = ... s: <what>; state p_W = (...) ..." (fault only)
   SolverStats stats;
-  double wall_s = 0;   ///< wall-clock time of run()
+  double wall_s = 0;  ///< wall-clock time of run()
 };
 
 /// How CVODE is restarted at each control sample, where the held inputs jump. Measured against a
@@ -124,9 +124,9 @@ struct SteppedSample {
   PlantState<double> state;     ///< the plant's state at t_k
   PlantState<double> measured;  ///< the state plus the scenario's sensor noise (drawn as run() draws it), or
                                 ///< the estimate (estimator = "complementary")
-  Vec3<double> dv_W = Vec3<double>::Zero();    ///< force disturbance at t_k [N]
-  Vec3<double> dtau_B = Vec3<double>::Zero();  ///< torque disturbance at t_k [N m]
-  Vec3<double> wind_W = Vec3<double>::Zero();  ///< wind at t_k [m/s]
+  Vec3<double> dv_W = Vec3<double>::Zero();               ///< force disturbance at t_k [N]
+  Vec3<double> dtau_B = Vec3<double>::Zero();             ///< torque disturbance at t_k [N m]
+  Vec3<double> wind_W = Vec3<double>::Zero();             ///< wind at t_k [m/s]
   Vec4<double> rotor_speed_radps = Vec4<double>::Zero();  ///< the plant's rotor speeds at t_k (motor lag: its
                                                           ///< states; else the command held up to t_k)
   bool done = false;  ///< true once the run ended: result.status is complete (k == control_steps) or fault

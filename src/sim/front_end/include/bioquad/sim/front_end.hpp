@@ -60,8 +60,7 @@ class FlightOutputs {
  public:
   /// `scenario_file`: the file the run reads ("" for a built-in); `csv`, `summary`: nullptr when not
   /// asked for. The first problem, or nullopt.
-  std::optional<std::string> open(const std::string& scenario_file, const std::string* csv,
-                                  const std::string* summary);
+  std::optional<std::string> open(const std::string& scenario_file, const std::string* csv, const std::string* summary);
   /// The CSV output, or nullptr.
   OutputFile* csv() const noexcept { return csv_; }
   /// Ends the CSV (written by `writer` into `out`, both null without a CSV), writes the summary, and

@@ -41,8 +41,8 @@ struct ScenarioOverrides {
 };
 /// How messages name each override: bioquad_sim's flags by default.
 struct OverrideNames {
-  const char *controller = "--controller", *duration = "--duration", *rate = "--rate", *log_rate = "--log-rate", *substeps = "--substeps",
-             *set = "--set", *rtol = "--rtol", *atol = "--atol", *seed = "--seed";
+  const char *controller = "--controller", *duration = "--duration", *rate = "--rate", *log_rate = "--log-rate",
+             *substeps = "--substeps", *set = "--set", *rtol = "--rtol", *atol = "--atol", *seed = "--seed";
 };
 /// The loaded scenario with the overrides applied, in `s`; or why it cannot run: "NAME: why" for a value
 /// an override set, "origin:line:column: key: why" for a value of the file.

@@ -151,7 +151,7 @@ class OutputSet {
   bool check(const std::string& label, const std::string& path, std::string& key, std::string& error) const;
   std::map<std::string, Entry> inputs_, outputs_;  ///< by identity key: checking N outputs is N log N
   bool standard_output_ = false;                   ///< "-" is an output
-  std::deque<OutputFile> files_;  ///< a deque: the pointers add_output returned stay valid
+  std::deque<OutputFile> files_;                   ///< a deque: the pointers add_output returned stay valid
 };
 
 /// Appends text and numbers into a buffer of fixed capacity, flushed to a file descriptor when full:

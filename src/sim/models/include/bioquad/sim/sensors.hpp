@@ -22,14 +22,14 @@
 namespace bioquad::sim {
 
 struct ImuModelParams {
-  double rate_hz = 1000;                    ///< sample rate [Hz]
-  double latency_s = 0;                     ///< delivery delay [s]
-  double gyro_noise_density = 0;            ///< N_g [rad/s/sqrt(Hz)]
-  double accel_noise_density = 0;           ///< N_a [m/s^2/sqrt(Hz)]
+  double rate_hz = 1000;                                ///< sample rate [Hz]
+  double latency_s = 0;                                 ///< delivery delay [s]
+  double gyro_noise_density = 0;                        ///< N_g [rad/s/sqrt(Hz)]
+  double accel_noise_density = 0;                       ///< N_a [m/s^2/sqrt(Hz)]
   Vec3<double> gyro_bias_radps = Vec3<double>::Zero();  ///< initial gyro bias [rad/s]
   Vec3<double> accel_bias_mps2 = Vec3<double>::Zero();  ///< initial accelerometer bias [m/s^2]
-  double gyro_bias_walk = 0;                ///< K_g [rad/s^2/sqrt(Hz)] = [rad/s/sqrt(s)]
-  double accel_bias_walk = 0;               ///< K_a [m/s^3/sqrt(Hz)]
+  double gyro_bias_walk = 0;                            ///< K_g [rad/s^2/sqrt(Hz)] = [rad/s/sqrt(s)]
+  double accel_bias_walk = 0;                           ///< K_a [m/s^3/sqrt(Hz)]
   std::uint64_t seed = 1;
 };
 

@@ -43,8 +43,8 @@ double dryden_psd_transverse(double sigma_mps, double scale_m, double airspeed_m
 struct WindParams {
   Vec3<double> mean_W = Vec3<double>::Zero();  ///< mean wind (velocity of the air) in W [m/s]
   TurbulenceSeverity severity = TurbulenceSeverity::none;
-  double altitude_m = 10;     ///< altitude for the scale lengths and intensities [m]
-  double airspeed_mps = 0;    ///< V of the frozen-turbulence hypothesis [m/s]; 0 = |mean wind|
+  double altitude_m = 10;       ///< altitude for the scale lengths and intensities [m]
+  double airspeed_mps = 0;      ///< V of the frozen-turbulence hypothesis [m/s]; 0 = |mean wind|
   double sample_rate_hz = 200;  ///< grid of the precomputed signal [Hz]
   std::uint64_t seed = 1;
 };

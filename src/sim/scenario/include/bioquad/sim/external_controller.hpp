@@ -36,7 +36,7 @@ class ExternalController {
 };
 
 struct ExternalControllerEntry {
-  std::string name;                  ///< e.g. "cf-mellinger", "cf-oot-bbi-fbsmc"
+  std::string name;                    ///< e.g. "cf-mellinger", "cf-oot-bbi-fbsmc"
   std::optional<ControllerKind> pair;  ///< the bioquad pair it flies (its gains: the scenario's), if any
   /// Why it cannot fly scenario s (one line, naming the key), or nullopt.
   std::function<std::optional<ScenarioError>(const Scenario& s)> check;

@@ -145,10 +145,10 @@ enum class ScenarioPreset {
 struct Scenario {
   ScenarioPreset preset = ScenarioPreset::paper;  ///< what the scenario was read over (the `preset` key)
   std::string name;
-  std::string description;               ///< one line, shown by --list
-  VehicleParams<double> vehicle;         ///< the simulated plant
-  ControllerParams<double> controller;   ///< gains and the controller's own model of the plant; `loops`
-                                         ///< is not read: controller_params() sets it from loop_rates
+  std::string description;              ///< one line, shown by --list
+  VehicleParams<double> vehicle;        ///< the simulated plant
+  ControllerParams<double> controller;  ///< gains and the controller's own model of the plant; `loops`
+                                        ///< is not read: controller_params() sets it from loop_rates
   LoopRates loop_rates;
   ControllerKind kind;
   /// A controller of the external table by name (external_controller.hpp, e.g. "cf-mellinger"), flown
@@ -163,16 +163,16 @@ struct Scenario {
   WindParams wind;
   AeroParams<double> drag;  ///< rotor and body drag on the air-relative velocity (aero.hpp); 0: none
   EstimatorKind estimator = EstimatorKind::truth;
-  ImuModelParams imu;                      ///< used when estimator != truth
-  PositionSensorParams position_sensor;    ///< used when estimator != truth
-  EstimatorParams<double> estimator_gains; ///< used when estimator != truth (gravity: the controller model's)
+  ImuModelParams imu;                       ///< used when estimator != truth
+  PositionSensorParams position_sensor;     ///< used when estimator != truth
+  EstimatorParams<double> estimator_gains;  ///< used when estimator != truth (gravity: the controller model's)
   SafetyLimits limits;
   double duration_s = 0;
   double control_rate_hz = 0;
   double log_rate_hz = 0;
   Method method = Method::adams;
-  double rtol = 0;  ///< CVODE and dopri5
-  double atol = 0;  ///< CVODE and dopri5
+  double rtol = 0;   ///< CVODE and dopri5
+  double atol = 0;   ///< CVODE and dopri5
   int substeps = 1;  ///< rk4: steps per control period
 };
 
@@ -181,18 +181,18 @@ struct Range {
   double lo, hi;
   bool contains(double x) const noexcept { return x >= lo && x <= hi; }  // false for NaN
 };
-inline constexpr Range duration_range{1e-6, 1e6};         ///< duration_s [s]
-inline constexpr Range control_rate_range{1, 1e6};        ///< control_rate_hz [Hz]
-inline constexpr Range log_rate_range{1e-3, 1e6};         ///< log_rate_hz [Hz]
-inline constexpr Range rtol_range{1e-14, 0.1};            ///< below 1e-14 CVODE cannot deliver in double
+inline constexpr Range duration_range{1e-6, 1e6};   ///< duration_s [s]
+inline constexpr Range control_rate_range{1, 1e6};  ///< control_rate_hz [Hz]
+inline constexpr Range log_rate_range{1e-3, 1e6};   ///< log_rate_hz [Hz]
+inline constexpr Range rtol_range{1e-14, 0.1};      ///< below 1e-14 CVODE cannot deliver in double
 inline constexpr Range atol_range{1e-16, 1};
-inline constexpr Range substeps_range{1, 10000};          ///< integrator.substeps (a whole number)
-inline constexpr Range wind_altitude_range{0, 1e4};       ///< wind.altitude_m [m] (Dryden: clamped to 10..1000 ft)
-inline constexpr Range wind_airspeed_range{0, 200};       ///< wind.airspeed_mps [m/s]
-inline constexpr Range wind_sample_rate_range{1, 1e5};    ///< wind.sample_rate_hz [Hz]
-inline constexpr Range drag_coefficient_range{0, 100};    ///< drag.* [N s/m] or [kg/m]
-inline constexpr Range sensor_rate_range{1, 1e5};         ///< imu.rate_hz, position_sensor.rate_hz [Hz]
-inline constexpr Range sensor_delay_range{0, 10};         ///< imu.latency_s, position_sensor.delay_s [s]
+inline constexpr Range substeps_range{1, 10000};        ///< integrator.substeps (a whole number)
+inline constexpr Range wind_altitude_range{0, 1e4};     ///< wind.altitude_m [m] (Dryden: clamped to 10..1000 ft)
+inline constexpr Range wind_airspeed_range{0, 200};     ///< wind.airspeed_mps [m/s]
+inline constexpr Range wind_sample_rate_range{1, 1e5};  ///< wind.sample_rate_hz [Hz]
+inline constexpr Range drag_coefficient_range{0, 100};  ///< drag.* [N s/m] or [kg/m]
+inline constexpr Range sensor_rate_range{1, 1e5};       ///< imu.rate_hz, position_sensor.rate_hz [Hz]
+inline constexpr Range sensor_delay_range{0, 10};       ///< imu.latency_s, position_sensor.delay_s [s]
 
 /// Default CSV rate [Hz]; a 100 s run writes 10,001 rows.
 inline constexpr double default_log_rate_hz = 100;

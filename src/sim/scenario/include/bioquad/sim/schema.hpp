@@ -2,7 +2,8 @@
 /// @file schema.hpp
 /// The scenario schema's numeric keys, addressed by their paths in scenario files (docs/scenarios.md):
 /// what campaign distributions and parameter sweeps set. The tables behind it (key, member, unit, range,
-/// description) are src/sim/scenario/include/bioquad/sim/schema_tables.hpp, the same ones the loader, validate(), the CSV metadata,
+/// description) are src/sim/scenario/include/bioquad/sim/schema_tables.hpp, the same ones the loader, validate(), the
+/// CSV metadata,
 /// --dump-scenario and the key tables of docs/scenarios.md use.
 
 #include <bioquad/sim/scenario.hpp>

@@ -82,7 +82,8 @@ template <> struct Schema<VehicleParams<double>> {
     v.number(Key{"mass_kg", "kg", positive, "mass m, [P] Table 1"}, p.mass_kg);
     v.number(Key{"gravity_mps2", "m/s^2", non_negative, "gravity g, [P] Table 1"}, p.gravity_mps2);
     v.number(Key{"arm_m", "m", positive, "moment arm l_b about x_B and y_B, [P] Eq. (4)"}, p.arm_m);
-    v.number(Key{"thrust_coeff", "N s^2/rad^2", positive, "b: rotor thrust T_i = b w_i^2, [P] Eq. (4)"}, p.thrust_coeff);
+    v.number(Key{"thrust_coeff", "N s^2/rad^2", positive, "b: rotor thrust T_i = b w_i^2, [P] Eq. (4)"},
+             p.thrust_coeff);
     v.number(Key{"drag_coeff", "N m s^2/rad^2", positive, "k_tau: yaw torque per w_i^2, [P] Eq. (4)"}, p.drag_coeff);
     v.vector(Key{"inertia_kgm2", "kg m^2", positive, "diag(I), body frame, [P] Table 1 (E5)"}, p.inertia_kgm2);
     v.number(Key{"rotor_inertia_kgm2", "kg m^2", non_negative, "J_r of the gyroscopic torque G_a (C2)"},
@@ -110,10 +111,12 @@ template <> struct Schema<PositionParams<double>> {
     v.number(Key{"k_t", "", positive, "thrust gain T_K = k_t u_v3, [P] Eq. (5) (E11)"}, p.k_t);
     v.choice(Key{"mapping", "", finite, "acceleration to tilt: \"exact\" or [P]'s \"linear\" G_V^-1 (C3)"}, p.mapping,
              tilt_mappings);
-    v.number(Key{"max_tilt_rad", "rad", {0, pi<double>() / 2, true, true, "(0, pi/2)",
-                                         "the command must stay off the Euler-angle singularity"},
-                 "limit of the commanded tilt (C4)"},
-             p.max_tilt_rad);
+    v.number(
+        Key{"max_tilt_rad",
+            "rad",
+            {0, pi<double>() / 2, true, true, "(0, pi/2)", "the command must stay off the Euler-angle singularity"},
+            "limit of the commanded tilt (C4)"},
+        p.max_tilt_rad);
     v.number(Key{"min_vertical_accel_mps2", "m/s^2", positive, "least vertical specific force a_z + g (C5)"},
              p.min_vertical_accel_mps2);
   }
@@ -191,8 +194,9 @@ template <> struct Schema<BioIntegralParams<double>> {
 
 template <> struct Schema<ThrustVectorLimits<double>> {
   template <typename V, typename P> static void fields(V& v, P& p) {
-    v.number(Key{"max_tilt_rad", "rad", {0, pi<double>() / 2, true, true, "(0, pi/2)",
-                                         "the thrust vector must keep a positive vertical part"},
+    v.number(Key{"max_tilt_rad",
+                 "rad",
+                 {0, pi<double>() / 2, true, true, "(0, pi/2)", "the thrust vector must keep a positive vertical part"},
                  "largest angle between the specific thrust and the world z axis"},
              p.max_tilt_rad);
     v.number(Key{"min_vertical_accel_mps2", "m/s^2", positive, "least vertical specific thrust f_z (C5)"},
@@ -212,7 +216,8 @@ template <> struct Schema<GeometricAttitudeParams<double>> {
   template <typename V, typename P> static void fields(V& v, P& p) {
     v.vector(Key{"k_R", "N m/rad", non_negative, "attitude gain k_R, [L] Eq. (16), per axis"}, p.k_R);
     v.vector(Key{"k_Omega", "N m s/rad", non_negative, "rate gain k_Omega, [L] Eq. (16), per axis"}, p.k_Omega);
-    v.flag(Key{"command_rate_feedforward", "", finite, "Omega_c (R_c differenced, then the command filter) in e_Omega and the moment"},
+    v.flag(Key{"command_rate_feedforward", "", finite,
+               "Omega_c (R_c differenced, then the command filter) in e_Omega and the moment"},
            p.command_rate_feedforward);
     v.flag(Key{"command_accel_feedforward", "", finite, "dOmega_c (the command filter's derivative) in the moment"},
            p.command_accel_feedforward);
@@ -225,8 +230,9 @@ template <> struct Schema<GeometricAttitudeParams<double>> {
 template <> struct Schema<Px4PositionParams<double>> {
   template <typename V, typename P> static void fields(V& v, P& p) {
     v.vector(Key{"k_p", "1/s", non_negative, "position P: MPC_XY_P, MPC_XY_P, MPC_Z_P"}, p.k_p);
-    v.vector(Key{"k_v_p", "1/s", positive, "velocity P: MPC_XY_VEL_P_ACC, MPC_Z_VEL_P_ACC (the anti-windup divides by it)"},
-             p.k_v_p);
+    v.vector(
+        Key{"k_v_p", "1/s", positive, "velocity P: MPC_XY_VEL_P_ACC, MPC_Z_VEL_P_ACC (the anti-windup divides by it)"},
+        p.k_v_p);
     v.vector(Key{"k_v_i", "1/s^2", non_negative, "velocity I: MPC_XY_VEL_I_ACC, MPC_Z_VEL_I_ACC"}, p.k_v_i);
     v.vector(Key{"k_v_d", "", non_negative, "velocity D: MPC_XY_VEL_D_ACC, MPC_Z_VEL_D_ACC"}, p.k_v_d);
     v.number(Key{"velocity_derivative_cutoff_hz", "Hz", non_negative, "low-pass on dv/dt: MPC_VELD_LP (0: no D term)"},
@@ -246,7 +252,8 @@ template <> struct Schema<Px4AttitudeParams<double>> {
     v.vector(Key{"k_att", "1/s", non_negative, "attitude P: MC_ROLL_P, MC_PITCH_P, MC_YAW_P"}, p.k_att);
     v.number(Key{"yaw_weight", "", {0, 1}, "MC_YAW_WEIGHT: the share of the yaw error commanded at once"},
              p.yaw_weight);
-    v.vector(Key{"max_rate_radps", "rad/s", positive, "rate command limits: MC_ROLLRATE_MAX, MC_PITCHRATE_MAX, MC_YAWRATE_MAX"},
+    v.vector(Key{"max_rate_radps", "rad/s", positive,
+                 "rate command limits: MC_ROLLRATE_MAX, MC_PITCHRATE_MAX, MC_YAWRATE_MAX"},
              p.max_rate_radps);
   }
 };
@@ -260,15 +267,17 @@ template <> struct Schema<Px4RateParams<double>> {
              p.integral_limit);
     v.number(Key{"derivative_cutoff_hz", "Hz", non_negative, "low-pass on dw/dt: IMU_DGYRO_CUTOFF (0: no D term)"},
              p.derivative_cutoff_hz);
-    v.vector(Key{"torque_scale_Nm", "N m", positive, "the torque of normalised torque 1 (px4_torque_scale() of the vehicle)"},
+    v.vector(Key{"torque_scale_Nm", "N m", positive,
+                 "the torque of normalised torque 1 (px4_torque_scale() of the vehicle)"},
              p.torque_scale_Nm);
   }
 };
 
 template <> struct Schema<IndiParams<double>> {
   template <typename V, typename P> static void fields(V& v, P& p) {
-    v.vector(Key{"k_att", "1/s", non_negative, "attitude P: rate command per attitude error (Smeur et al. 2016 Sec. III)"},
-             p.k_att);
+    v.vector(
+        Key{"k_att", "1/s", non_negative, "attitude P: rate command per attitude error (Smeur et al. 2016 Sec. III)"},
+        p.k_att);
     v.vector(Key{"k_rate", "1/s", non_negative, "rate P: angular acceleration wanted per rate error"}, p.k_rate);
     v.number(Key{"filter_cutoff_hz", "Hz", positive,
                  "low-pass on the measured angular acceleration and on the applied torque (one filter, C20)"},
@@ -294,8 +303,9 @@ template <> struct Schema<ControllerParams<double>> {
     v.table(Key{"position", "", finite, "the position loop, [P] Eq. (10)-(12)"}, p.position);
     v.table(Key{"angle", "", finite, "the angle loop (C6)"}, p.angle);
     v.table(Key{"rate", "", finite, "the rate loop, [P] Eq. (13)-(21)"}, p.rate);
-    v.table(Key{"bio_integral", "", finite, "bbi's disturbance integral (C15); its backstepping part is [controller.position]",
-                false, nullptr, bbi_pairs},
+    v.table(Key{"bio_integral", "", finite,
+                "bbi's disturbance integral (C15); its backstepping part is [controller.position]", false, nullptr,
+                bbi_pairs},
             p.bio_integral);
     v.table(Key{"geometric_position", "", finite, "the position loop of lee, [L] Eq. (15)", false, nullptr,
                 geometric_position_pairs},
@@ -308,9 +318,9 @@ template <> struct Schema<ControllerParams<double>> {
     v.table(Key{"px4_attitude", "", finite, "px4's attitude P, [B] Sec. 3", false, nullptr, px4_attitude_pairs},
             p.px4_attitude);
     v.table(Key{"px4_rate", "", finite, "px4's rate PID", false, nullptr, px4_attitude_pairs}, p.px4_rate);
-    v.table(Key{"indi", "", finite, "the INDI attitude law of *-indi (Smeur et al. 2016, C20)", false, nullptr,
-                indi_pairs},
-            p.indi);
+    v.table(
+        Key{"indi", "", finite, "the INDI attitude law of *-indi (Smeur et al. 2016, C20)", false, nullptr, indi_pairs},
+        p.indi);
   }
 };
 
@@ -335,8 +345,9 @@ template <> struct Schema<PlantState<double>> {
   template <typename V, typename P> static void fields(V& v, P& p) {
     v.vector(Key{"p_W", "m", finite, "position; inside the [limits] altitude band"}, p.p_W);
     v.vector(Key{"v_W", "m/s", finite, "velocity, world frame"}, p.v_W);
-    v.vector(Key{"euler", "rad", finite, "ZYX Euler angles (phi, theta, psi); off the singularity, within the tilt limit"},
-             p.euler);
+    v.vector(
+        Key{"euler", "rad", finite, "ZYX Euler angles (phi, theta, psi); off the singularity, within the tilt limit"},
+        p.euler);
     v.vector(Key{"w_B", "rad/s", finite, "body rates (p, q, r)"}, p.w_B);
   }
 };
@@ -362,18 +373,25 @@ template <> struct Schema<MotorLag> {
 
 template <> struct Schema<SafetyLimits> {
   template <typename V, typename P> static void fields(V& v, P& p) {
-    v.optional_number(Key{"altitude_min_m", "m", finite, "z below this ends the run; below altitude_max_m"}, p.altitude_min_m);
+    v.optional_number(Key{"altitude_min_m", "m", finite, "z below this ends the run; below altitude_max_m"},
+                      p.altitude_min_m);
     v.optional_number(Key{"altitude_max_m", "m", finite, "z above this ends the run"}, p.altitude_max_m);
-    v.optional_number(Key{"tilt_max_rad", "rad", {0, pi<double>(), true, false, "(0, pi]", nullptr},
-                "acos(cos phi cos theta) above this ends the run"},
-            p.tilt_max_rad);
-    v.optional_number(Key{"saturation_max_s", "s", non_negative, "the rotors at their limits for longer than this ends the run"},
-            p.saturation_max_s);
-    v.optional_number(Key{"euler_margin_rad", "rad", {0, pi<double>() / 2, false, true, "[0, pi/2)", nullptr},
-                "singular when cos(theta) <= sin(margin); absent: cos(theta) <= 1e-6"},
-            p.euler_margin_rad);
-    v.optional_number(Key{"tracking_error_max_m", "m", positive, "the distance |p_W - p_d| from the reference above this ends the run"},
-            p.tracking_error_max_m);
+    v.optional_number(Key{"tilt_max_rad",
+                          "rad",
+                          {0, pi<double>(), true, false, "(0, pi]", nullptr},
+                          "acos(cos phi cos theta) above this ends the run"},
+                      p.tilt_max_rad);
+    v.optional_number(
+        Key{"saturation_max_s", "s", non_negative, "the rotors at their limits for longer than this ends the run"},
+        p.saturation_max_s);
+    v.optional_number(Key{"euler_margin_rad",
+                          "rad",
+                          {0, pi<double>() / 2, false, true, "[0, pi/2)", nullptr},
+                          "singular when cos(theta) <= sin(margin); absent: cos(theta) <= 1e-6"},
+                      p.euler_margin_rad);
+    v.optional_number(Key{"tracking_error_max_m", "m", positive,
+                          "the distance |p_W - p_d| from the reference above this ends the run"},
+                      p.tracking_error_max_m);
   }
 };
 
@@ -576,8 +594,9 @@ template <> struct Schema<AttitudeFilterParams<double>> {
              p.accel_gate);
     v.number(Key{"heading_gain", "", {0, 1}, "fraction of the heading error removed per heading sample (C17)"},
              p.heading_gain);
-    v.number(Key{"heading_bias_gain", "1/s", non_negative, "gyro-bias change per rad of heading error per sample (C17)"},
-             p.heading_bias_gain);
+    v.number(
+        Key{"heading_bias_gain", "1/s", non_negative, "gyro-bias change per rad of heading error per sample (C17)"},
+        p.heading_bias_gain);
     v.number(Key{"gyro_bias_limit_radps", "rad/s", non_negative, "bound of the bias estimate per axis (C17)"},
              p.gyro_bias_limit_radps);
   }
@@ -612,7 +631,7 @@ template <> struct Schema<EstimatorParams<double>> {
 };
 
 inline constexpr Named<ScenarioPreset> scenario_presets[] = {{"paper", ScenarioPreset::paper},
-                                                            {"crazyflie", ScenarioPreset::crazyflie}};
+                                                             {"crazyflie", ScenarioPreset::crazyflie}};
 /// The top-level key that chooses what a file's other keys default to (read before them: scenario_file.cpp).
 template <typename V, typename S> void preset_fields(V& v, S& s) {
   v.choice(Key{"preset", "", finite,
@@ -647,7 +666,8 @@ template <typename V, typename S> void integrator_fields(V& v, S& s, bool with_s
            s.method, methods);
   v.number(Key{"rtol", "", closed(rtol_range), "relative tolerance (CVODE and dopri5)"}, s.rtol);
   v.number(Key{"atol", "", closed(atol_range), "absolute tolerance (CVODE and dopri5)"}, s.atol);
-  if (with_substeps) v.count(Key{"substeps", "", closed(substeps_range), "rk4: equal steps per control period"}, s.substeps);
+  if (with_substeps)
+    v.count(Key{"substeps", "", closed(substeps_range), "rk4: equal steps per control period"}, s.substeps);
 }
 /// The run settings at the top level of the CSV metadata and of the JSON summary, by their output names
 /// (Key::output_name()): the timing keys, then the integrator's.
@@ -664,9 +684,9 @@ enum class ReadBy { every_run, estimator };  ///< estimator: only with estimator
 
 /// One section of a scenario file: a [table], or keys at the file's top level (key "").
 struct Section {
-  const char* key;       ///< its TOML table ("" for keys at the top level), the prefix of its key paths
-  const char* comment;   ///< one line: what it is (its header's comment in --dump-scenario)
-  int metadata_rank;     ///< its place in the CSV metadata, which keeps its historical order; -1: not written
+  const char* key;      ///< its TOML table ("" for keys at the top level), the prefix of its key paths
+  const char* comment;  ///< one line: what it is (its header's comment in --dump-scenario)
+  int metadata_rank;    ///< its place in the CSV metadata, which keeps its historical order; -1: not written
   ReadBy read_by = ReadBy::every_run;
   const char* absent = nullptr;  ///< for a section a scenario may lack: what a run without it does
   /// The prefix of its key paths: "vehicle." or "" at the top level.
@@ -736,9 +756,9 @@ template <typename V, typename S> void scenario_sections(V& v, S& s) {
   v.section(Section{"disturbance", "forces and moments on the plant", 2}, s.disturbance);
   v.section(Section{"noise", "seeded sensor noise", 7, ReadBy::every_run, "the controller measures the exact state"},
             OptionalSection<Member<SensorNoise, S>>{s.noise, SensorNoise{}});
-  v.section(Section{"motor", "first-order rotor dynamics", 8, ReadBy::every_run,
-                    "the rotors follow their commands at once"},
-            OptionalSection<Member<MotorLag, S>>{s.motor, motor_defaults(s.vehicle)});
+  v.section(
+      Section{"motor", "first-order rotor dynamics", 8, ReadBy::every_run, "the rotors follow their commands at once"},
+      OptionalSection<Member<MotorLag, S>>{s.motor, motor_defaults(s.vehicle)});
   v.section(Section{"limits", "safety limits; absent: no limit", 9}, s.limits);
   v.section(Section{"", "the file's top level: what the controller reads", 12}, keys<EstimatorKeys>(s));
   v.section(Section{"wind", "mean wind and Dryden turbulence; it acts through [drag] only", 10}, s.wind);

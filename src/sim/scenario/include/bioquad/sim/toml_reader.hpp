@@ -29,16 +29,26 @@ inline SourceLocation location_of(const toml::node& n) { return {n.source().begi
 
 inline const char* type_name(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    case toml::node_type::none: break;
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a float";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    case toml::node_type::none:
+      break;
   }
   return "nothing";
 }
@@ -71,7 +81,8 @@ class TableReader {
     if (const auto* i = n.as_integer()) x = double(i->get());
     else if (const auto* f = n.as_floating_point()) x = f->get();
     else fail(key, n, std::string("must be a number (got ") + type_name(n) + ")");
-    if (!std::isfinite(x)) fail(key, n, "must be a finite number (got " + std::string(x > 0 ? "inf" : x < 0 ? "-inf" : "nan") + ")");
+    if (!std::isfinite(x))
+      fail(key, n, "must be a finite number (got " + std::string(x > 0 ? "inf" : x < 0 ? "-inf" : "nan") + ")");
     return x;
   }
 
@@ -100,8 +111,9 @@ class TableReader {
     if (n == nullptr) return false;
     const toml::array* a = n->as_array();
     if (a == nullptr || a->size() != std::size_t(N))
-      fail(key, *n, "must be an array of " + std::to_string(N) + " numbers (got " +
-                        (a == nullptr ? std::string(type_name(*n)) : std::to_string(a->size()) + " elements") + ")");
+      fail(key, *n,
+           "must be an array of " + std::to_string(N) + " numbers (got " +
+               (a == nullptr ? std::string(type_name(*n)) : std::to_string(a->size()) + " elements") + ")");
     for (int i = 0; i < N; ++i) value[i] = number_of((*a)[std::size_t(i)], key);
     return true;
   }
@@ -142,8 +154,7 @@ class TableReader {
     for (std::size_t i = 0; i < a->size(); ++i) {
       const toml::node& element = (*a)[i];
       const std::string name = std::string(key) + "[" + std::to_string(i) + "]";
-      if (!element.is_table())
-        fail(name, element, std::string("must be a table (got ") + type_name(element) + ")");
+      if (!element.is_table()) fail(name, element, std::string("must be a table (got ") + type_name(element) + ")");
       if (out_ != nullptr) out.emplace_back(*element.as_table(), child(name), *out_);
       else out.emplace_back(*element.as_table(), child(name));
     }
