@@ -20,7 +20,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <charconv>
 #include <csignal>
 #include <cstring>
@@ -77,17 +76,7 @@ const char* const exit_status_help =
 
 /// Writes `text` to the output `path` of `files`, committed alone (merge, --scenario-out).
 int write_output(OutputSet& files, const std::string& label, const std::string& path, const std::string& text) {
-  std::string error;
-  OutputFile* file = files.add_output(label, path, error);
-  if (file == nullptr) return usage_error(error);
-  BufferedWriter w(file->fd());
-  w.put(text);
-  if (!w.flush()) {
-    files.abandon();
-    return io_error("cannot write '" + path + "': " + std::strerror(w.error()));
-  }
-  if (!files.commit_all(error)) return io_error(error);
-  return exit_ok;
+  return program.write_output(files, label, path, text, exit_usage, exit_io);
 }
 
 int merge_main(int argc, char** argv) {
@@ -105,14 +94,7 @@ int merge_main(int argc, char** argv) {
   if (out.empty()) return usage_error("--out: an empty file name");
   OutputSet files;
   std::string error;
-  std::vector<std::pair<std::string, std::string>> texts;
-  for (const std::string& path : inputs) {
-    if (!files.add_input("shard file '" + path + "'", path, error)) return usage_error(error);
-    std::optional<std::string> text = read_regular_file(path, error);
-    if (!text) return usage_error(error);
-    texts.emplace_back(path, std::move(*text));
-  }
-  const std::optional<std::string> merged = merge_rows(texts, error);
+  const std::optional<std::string> merged = merge_rows_files(files, inputs, error);
   if (!merged) return usage_error(error);
   struct stat st {};
   if (out != "-" && ::lstat(out.c_str(), &st) == 0) return usage_error("--out: '" + out + "' exists: remove it first");
@@ -159,27 +141,21 @@ int rerun_main(const Options& o, const Campaign& c) {
   if (o.rerun >= c.flights)
     return usage_error("--rerun: flight " + std::to_string(o.rerun) + " is not in [0, " + std::to_string(c.flights) +
                        ")");
-  std::size_t ci = c.controllers.size();
-  for (std::size_t i = 0; i < c.controllers.size(); ++i)
-    if (c.controllers[i].name == o.controller) ci = i;
-  if (ci == c.controllers.size())
-    return usage_error("--controller: '" + o.controller + "' is not a controller of the campaign");
+  const std::optional<std::size_t> ci = campaign_controller(c, o.controller);
+  if (!ci) return usage_error("--controller: '" + o.controller + "' is not a controller of the campaign");
   const FlightSample f = sample_flight(c, o.rerun);
   if (o.scenario_out_opt->count() > 0) {
     install_temp_cleanup();  // SIGINT and SIGTERM too: nothing here to finish, only a temporary to remove
     std::string why, error;
-    const std::optional<Scenario> s = flight_scenario(c, f, ci, why);
-    if (!s) return usage_error("--rerun: flight " + std::to_string(o.rerun) + " is invalid: " + why);
+    const std::optional<std::string> text = flight_scenario_file(c, f, *ci, why);
+    if (!text) return usage_error("--rerun: flight " + std::to_string(o.rerun) + " is invalid: " + why);
     OutputSet files;
     if (!add_campaign_inputs(files, o.file, c, error)) return usage_error(error);
-    const std::string text = "# flight " + std::to_string(o.rerun) + " of campaign '" + one_line(c.name) +
-                             "' (fingerprint " + c.fingerprint + ") with " + c.controllers[ci].name + "\n" +
-                             scenario_toml(*s);
-    if (const int status = write_output(files, "--scenario-out", o.scenario_out, text); status != exit_ok)
+    if (const int status = write_output(files, "--scenario-out", o.scenario_out, *text); status != exit_ok)
       return status;
     if (o.scenario_out == "-") return finish_stdout(exit_ok);
   }
-  std::printf("%s\n", rerun_command(c, f, ci).c_str());
+  std::printf("%s\n", rerun_command(c, f, *ci).c_str());
   return finish_stdout(exit_ok);
 }
 
@@ -188,33 +164,21 @@ int run_main(const Options& o, const Campaign& c, long long k, long long m) {
   const std::string shard_text = std::to_string(k) + "/" + std::to_string(m);
   CampaignRun run;
   shard_range(c.flights, k, m, run.first, run.last);
-  if (o.engine == "batch") {
+  run.engine = *engine_by_name(o.engine);  // checked by campaign_main()
+  if (run.engine == Engine::batch) {
     if (const std::optional<std::string> why = batch_campaign_unsupported(c))
       return usage_error("--engine batch: the batched engine flies no flight of this campaign (" + *why + ")");
-    run.engine = Engine::batch;
     run.group = fly_campaign_group;
   }
   run.trajectories = c.trajectories;
   for (Trajectories t : {Trajectories::none, Trajectories::failed, Trajectories::all})
     if (o.trajectories == trajectories_name(t)) run.trajectories = t;
   run.trajectory_dir = o.trajectory_dir.empty() ? o.out + ".trajectories" : o.trajectory_dir;
-  bool made_dir = false;
   std::string error;
   bool io = false;
   std::set<RowKey> done;
-  RowsScope scope{
-      {},
-      run.first,
-      run.last,
-      "shard " + shard_text + ", flights [" + std::to_string(run.first) + ", " + std::to_string(run.last) + ")"};
-  for (const CampaignController& k : c.controllers) scope.controllers.push_back(k.name);
-  std::optional<RowsWriter> rows;
-  if (std::optional<std::string> problem = check_campaign_outputs(o.file, c, run, o.out, made_dir)) error = *problem;
-  else rows = RowsWriter::open(o.out, row_header(c, shard_text, run.engine), o.resume, scope, done, error, io);
-  if (!rows) {
-    if (made_dir) ::rmdir(run.trajectory_dir.c_str());
-    return program.error(io ? exit_io : exit_usage, error);
-  }
+  std::optional<RowsWriter> rows = open_campaign_rows(o.file, c, run, o.out, shard_text, o.resume, done, error, io);
+  if (!rows) return program.error(io ? exit_io : exit_usage, error);
   run.threads = o.threads > 0 ? o.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   run.stop = &stop_requested;
   run.done = [&done](long long flight, std::size_t ci) { return done.count({flight, ci}) > 0; };
@@ -244,8 +208,7 @@ int campaign_main(int argc, char** argv) {
   define(app, o);
   if (auto status = parse(app, argc, argv)) return *status;
   long long k = 1, m = 1;
-  if (o.engine != "scalar" && o.engine != "batch")
-    return usage_error("--engine: '" + o.engine + "' is not an engine (scalar or batch)");
+  if (!engine_by_name(o.engine)) return usage_error("--engine: '" + o.engine + "' is not an engine (scalar or batch)");
   if (!parse_shard(o.shard, k, m))
     return usage_error("--shard: '" + o.shard + "' is not K/M with whole numbers 1 <= K <= M");
   if (o.rerun_opt->count() > 0 && o.out_opt->count() > 0)

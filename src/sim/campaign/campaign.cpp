@@ -326,6 +326,26 @@ bool set_scenario_value(Scenario& s, const std::string& path, double value, std:
   return set_numeric(s, path, 0, value);
 }
 
+std::optional<Engine> engine_by_name(const std::string& name) noexcept {
+  for (Engine e : {Engine::scalar, Engine::batch})
+    if (name == engine_name(e)) return e;
+  return std::nullopt;
+}
+
+std::optional<std::size_t> campaign_controller(const Campaign& c, const std::string& name) noexcept {
+  for (std::size_t i = 0; i < c.controllers.size(); ++i)
+    if (c.controllers[i].name == name) return i;
+  return std::nullopt;
+}
+
+std::optional<std::string> flight_scenario_file(const Campaign& c, const FlightSample& f, std::size_t ci,
+                                                std::string& why) {
+  const std::optional<Scenario> s = flight_scenario(c, f, ci, why);
+  if (!s) return std::nullopt;
+  return "# flight " + std::to_string(f.flight) + " of campaign '" + one_line(c.name) + "' (fingerprint " +
+         c.fingerprint + ") with " + c.controllers[ci].name + "\n" + scenario_toml(*s);
+}
+
 std::string rerun_command(const Campaign& c, const FlightSample& f, std::size_t ci) {
   const CampaignController& k = c.controllers[ci];
   const Scenario& s = c.scenario;

@@ -301,4 +301,35 @@ std::optional<std::string> check_campaign_outputs(const std::string& campaign_fi
   return std::nullopt;
 }
 
+std::optional<RowsWriter> open_campaign_rows(const std::string& campaign_file, const Campaign& c,
+                                             const CampaignRun& run, const std::string& rows_path,
+                                             const std::string& shard, bool resume, std::set<RowKey>& done,
+                                             std::string& error, bool& io) {
+  RowsScope scope{{},
+                  run.first,
+                  run.last,
+                  "shard " + shard + ", flights [" + std::to_string(run.first) + ", " + std::to_string(run.last) + ")"};
+  for (const CampaignController& k : c.controllers) scope.controllers.push_back(k.name);
+  bool made_dir = false;
+  std::optional<RowsWriter> rows;
+  io = false;
+  if (std::optional<std::string> problem = check_campaign_outputs(campaign_file, c, run, rows_path, made_dir))
+    error = *problem;
+  else rows = RowsWriter::open(rows_path, row_header(c, shard, run.engine), resume, scope, done, error, io);
+  if (!rows && made_dir) ::rmdir(run.trajectory_dir.c_str());
+  return rows;
+}
+
+std::optional<std::string> merge_rows_files(OutputSet& files, const std::vector<std::string>& paths,
+                                            std::string& error) {
+  std::vector<std::pair<std::string, std::string>> texts;
+  for (const std::string& path : paths) {
+    if (!files.add_input("shard file '" + path + "'", path, error)) return std::nullopt;
+    std::optional<std::string> text = read_regular_file(path, error);
+    if (!text) return std::nullopt;
+    texts.emplace_back(path, std::move(*text));
+  }
+  return merge_rows(texts, error);
+}
+
 }  // namespace bioquad::sim

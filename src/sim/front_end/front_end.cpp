@@ -50,6 +50,21 @@ int FrontEnd::error(int status, const std::string& what) const noexcept {
   return status;
 }
 
+int FrontEnd::write_output(OutputSet& files, const std::string& label, const std::string& path, const std::string& text,
+                           int usage_status, int io_status) const {
+  std::string error;
+  OutputFile* file = files.add_output(label, path, error);
+  if (file == nullptr) return this->error(usage_status, error);
+  BufferedWriter w(file->fd());
+  w.put(text);
+  if (!w.flush()) {
+    files.abandon();
+    return this->error(io_status, "cannot write '" + path + "': " + std::strerror(w.error()));
+  }
+  if (!files.commit_all(error)) return this->error(io_status, error);
+  return 0;
+}
+
 int FrontEnd::finish_stdout(int status, int io_status, int usage_status) const noexcept {
   const int err = flush_standard_output();
   if (err == 0) return status;

@@ -138,10 +138,21 @@ bool set_scenario_value(Scenario& s, const std::string& path, double value, std:
 /// The `bioquad_sim` command line that flies exactly this flight alone (one line, shell-quoted).
 std::string rerun_command(const Campaign& c, const FlightSample& f, std::size_t ci);
 
+/// The index in c.controllers of the controller called `name`, or nullopt.
+std::optional<std::size_t> campaign_controller(const Campaign& c, const std::string& name) noexcept;
+
+/// The complete scenario file of flight f with controller ci (bioquad_campaign --rerun --scenario-out), under
+/// a comment naming the flight, the campaign, its fingerprint and the controller; nullopt and `why` for an
+/// invalid flight.
+std::optional<std::string> flight_scenario_file(const Campaign& c, const FlightSample& f, std::size_t ci,
+                                                std::string& why);
+
 /// Which engine flies a campaign's flights (docs/campaign.md, "Engines"): the single-drone simulator, or the
 /// batched engine (bioquad/sim/batch.hpp) for the flights it accepts and the simulator for the others.
 enum class Engine { scalar, batch };
 const char* engine_name(Engine e) noexcept;
+/// The engine called `name` ("scalar", "batch"), or nullopt.
+std::optional<Engine> engine_by_name(const std::string& name) noexcept;
 
 struct FlightRow {
   long long flight = 0;

@@ -78,6 +78,11 @@ namespace bioquad::sim {
 std::optional<std::string> merge_rows(const std::vector<std::pair<std::string, std::string>>& files,
                                       std::string& error);
 
+/// The rows files `paths` of a campaign's shards (each added to `files` as an input, which no output may name),
+/// read and merged by merge_rows(); nullopt and `error` for a file that cannot be read or a set it refuses.
+std::optional<std::string> merge_rows_files(OutputSet& files, const std::vector<std::string>& paths,
+                                            std::string& error);
+
 /// The inputs of a campaign run no output may name: the campaign file and a base scenario file.
 bool add_campaign_inputs(OutputSet& files, const std::string& campaign_file, const Campaign& c, std::string& error);
 
@@ -87,5 +92,14 @@ bool add_campaign_inputs(OutputSet& files, const std::string& campaign_file, con
 /// caller to remove if the run is refused). The first problem (one line), or nullopt.
 std::optional<std::string> check_campaign_outputs(const std::string& campaign_file, const Campaign& c,
                                                   const CampaignRun& run, const std::string& rows_path, bool& made);
+
+/// The rows file of shard `shard` ("K/M") of a campaign run, for bioquad_campaign: every output checked
+/// (check_campaign_outputs()), then the writer opened (RowsWriter::open(), with --resume's rows in `done`)
+/// under the run's header and scope. nullopt with `error` (`io`: an I/O failure, not bad input) when either
+/// fails; a trajectory directory made for the run is then removed.
+std::optional<RowsWriter> open_campaign_rows(const std::string& campaign_file, const Campaign& c,
+                                             const CampaignRun& run, const std::string& rows_path,
+                                             const std::string& shard, bool resume, std::set<RowKey>& done,
+                                             std::string& error, bool& io);
 
 }  // namespace bioquad::sim

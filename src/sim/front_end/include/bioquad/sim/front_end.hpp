@@ -37,6 +37,10 @@ class FrontEnd {
   /// Flushes standard output and checks it reached its descriptor: `status` if it did; otherwise the
   /// error is reported and the exit is `io_status` (a status that said success or bad input) or `status`.
   int finish_stdout(int status, int io_status, int usage_status) const noexcept;
+  /// Writes `text` to the output `path` ('-': standard output) of `files`, named `label` in messages, and
+  /// commits it alone: 0, or the error reported and `usage_status` (the path is refused) or `io_status`.
+  int write_output(OutputSet& files, const std::string& label, const std::string& path, const std::string& text,
+                   int usage_status, int io_status) const;
 
  private:
   const char* program_;
