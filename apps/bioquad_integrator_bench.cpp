@@ -7,6 +7,7 @@
 #include "position_error.hpp"
 
 #include <bioquad/sim/scenario_file.hpp>
+#include <bioquad/sim/schema_tables.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -68,9 +69,8 @@ int main(int argc, char** argv) {
   }
   base->duration_s = duration_s;
   if (motor_lag_s > 0) {
-    MotorLag lag;
+    MotorLag lag = schema::motor_defaults(base->vehicle);  // a [motor] table's defaults: the rotors at hover
     lag.time_constant_s = motor_lag_s;
-    lag.initial_speed_radps.setConstant(base->vehicle.hover_rotor_speed());  // the rotors start at hover
     base->motor = lag;
   }
   std::FILE* f = json_path == "-" ? stdout : std::fopen(json_path.c_str(), "w");

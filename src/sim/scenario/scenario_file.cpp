@@ -212,12 +212,25 @@ class SectionReader {
   TableReader& root_;
 };
 
+/// The file's own keys (schema::file_keys), read from the top-level table.
+class FileKeyReader {
+ public:
+  FileKeyReader(const toml::table& file, TableReader& root) : file_(file), root_(root) {}
+  void version(const char* key, const char*) {
+    long long version = 0;
+    if (!root_.integer(key, version)) root_.missing(key);
+    if (version != scenario_schema_version) refuse_version(file_, *file_.get(key), version);
+  }
+  void text(const char* key, std::string& member, const char*, const char*) { root_.text(key, member); }
+
+ private:
+  const toml::table& file_;
+  TableReader& root_;
+};
+
 void read_scenario(const toml::table& file, TableReader& root, Scenario& s) {
-  long long version = 0;
-  if (!root.integer("schema_version", version)) root.missing("schema_version");
-  if (version != scenario_schema_version) refuse_version(file, *file.get("schema_version"), version);
-  root.text("name", s.name);
-  root.text("description", s.description);
+  FileKeyReader keys(file, root);
+  schema::file_keys(keys, s);
   // the preset is applied before anything else by parse_scenario; its section reads it here to check it
   SectionReader sections(root);
   schema::scenario_sections(sections, s);

@@ -307,12 +307,22 @@ class DocTables {
   }
 
  private:
-  /// The keys of the top level that are no section's: the file's own.
+  /// The keys of the top level that are no section's: the file's own (schema::file_keys).
+  struct FileKeyRows {
+    std::string out;
+    void version(const char* key, const char* doc) {
+      out += "| `" + std::string(key) + "` |  | required | " + std::to_string(scenario_schema_version) + " | " + doc +
+             " |\n";
+    }
+    void text(const char* key, const std::string&, const char* default_text, const char* doc) {
+      out += "| `" + std::string(key) + "` |  | " + default_text + " | a string | " + doc + " |\n";
+    }
+  };
   static std::string top_rows() {
-    return "| `schema_version` |  | required | " + std::to_string(scenario_schema_version) +
-           " | the schema of this file |\n"
-           "| `name` |  | the file name without `.toml` | a string | CSV metadata `scenario`, the summary |\n"
-           "| `description` |  | \"\" | a string | one line, shown by `--list` for the built-ins |\n";
+    FileKeyRows rows;
+    const Scenario d = default_scenario("NAME");
+    schema::file_keys(rows, d);
+    return rows.out;
   }
   std::string name_;
 };
@@ -625,9 +635,16 @@ class TomlSections {
 
 std::string scenario_toml(const Scenario& s) {
   std::string out = "# bioquad_sim scenario (docs/scenarios.md): every key of the schema, with its unit and meaning\n";
-  out += "schema_version = " + std::to_string(scenario_schema_version) + "\n";
-  out += "name = " + quoted(s.name) + "\n";
-  out += "description = " + quoted(s.description) + "\n";
+  struct FileKeyLines {
+    std::string& out;
+    void version(const char* key, const char*) {
+      out += key + (" = " + std::to_string(scenario_schema_version)) + "\n";
+    }
+    void text(const char* key, const std::string& member, const char*, const char*) {
+      out += key + (" = " + quoted(member)) + "\n";
+    }
+  } keys{out};
+  schema::file_keys(keys, s);
   TomlSections top(out, true), tables(out, false);
   schema::scenario_sections(top, s);
   schema::scenario_sections(tables, s);

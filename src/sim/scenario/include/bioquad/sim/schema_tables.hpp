@@ -739,6 +739,15 @@ template <typename T> bool section_off(const T&) { return false; }
 
 template <typename T, typename S> using Member = std::conditional_t<std::is_const_v<S>, const T, T>;
 
+/// The file's own keys at its top level, read before its sections (the first table of docs/scenarios.md):
+/// v.version(key, doc) for the schema version a loader checks first, then v.text(key, member, default_text,
+/// doc) for the scenario's name and description. The loader, --dump-scenario and the docs walk this.
+template <typename V, typename S> void file_keys(V& v, S& s) {
+  v.version("schema_version", "the schema of this file");
+  v.text("name", s.name, "the file name without `.toml`", "CSV metadata `scenario`, the summary");
+  v.text("description", s.description, "\"\"", "one line, shown by `--list` for the built-ins");
+}
+
 /// Every section of a scenario file, in the order the loader reads them (its "unknown key" message lists
 /// them so): v.section(Section, member) once per section, where member is a table's struct, a
 /// ScenarioKeys<...>, a ControllerSection, the ReferenceVariant or an OptionalSection. The loader,
