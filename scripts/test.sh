@@ -8,6 +8,10 @@
 # (scripts/install_python.sh). Extra arguments go to both ctest runs. Exits with the first failing status.
 # The sanitizer build keeps line tables only (-g1: about 40 % less compile time than -g), drops
 # [[gnu::flatten]] (src/sim/flight/plant_model.hpp) and builds the typed tests in double only (tests/scalars.hpp).
+# It leaves out three of UBSan's checks that cost more compile time than all the others (a test file: 31.6 s
+# with them, 18.0 s without; ASan alone 17.4 s) and that the run has otherwise: null (ASan reports the
+# dereference), alignment (Eigen's own assertions, on in this Debug build) and vptr (the dynamic type
+# behind a pointer or a cast: bioquad's two interfaces, Reference and ExternalController, are never cast).
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."

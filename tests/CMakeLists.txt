@@ -114,7 +114,7 @@ if(Python3_Interpreter_FOUND AND Python3_VERSION VERSION_GREATER_EQUAL 3.11)
   add_test(NAME mutation_quick
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/mutate.py --quick --parallel 1
                    --work ${CMAKE_CURRENT_BINARY_DIR}/mutation)
-  set_tests_properties(mutation_quick PROPERTIES TIMEOUT 1800 LABELS "mutation;no_asan")
+  set_tests_properties(mutation_quick PROPERTIES TIMEOUT 1800 LABELS "mutation;no_asan" COST 47)
   # Every anchor of the catalogue still matches exactly once (no build: a header change that moves one fails here).
   add_test(NAME mutation_catalogue COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/mutate.py --check)
   set_tests_properties(mutation_catalogue PROPERTIES LABELS "mutation")

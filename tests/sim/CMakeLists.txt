@@ -45,8 +45,11 @@ set(campaign_dir ${CMAKE_CURRENT_BINARY_DIR}/campaign)
 file(MAKE_DIRECTORY ${campaign_dir})
 add_test(NAME campaign_slice
          COMMAND ${CMAKE_COMMAND} -E rm -f ${campaign_dir}/slice.csv)
+# The sanitizer build (asan preset: 1000) flies one flight of each controller: its programs are ten times slower.
+set(BIOQUAD_CAMPAIGN_SLICE_SHARDS 500 CACHE STRING "The campaign slice is shard 1 of this many")
 add_test(NAME campaign_slice_run
-         COMMAND bioquad_campaign ${PROJECT_SOURCE_DIR}/examples/campaigns/robustness.toml --shard 1/500 --threads 2
+         COMMAND bioquad_campaign ${PROJECT_SOURCE_DIR}/examples/campaigns/robustness.toml
+                 --shard 1/${BIOQUAD_CAMPAIGN_SLICE_SHARDS} --threads 2
                  --out ${campaign_dir}/slice.csv --quiet)
 add_test(NAME campaign_slice_report
          COMMAND ${bioquad_needs} matplotlib,numpy ${PROJECT_SOURCE_DIR}/scripts/campaign_report.py ${campaign_dir}/slice.csv
@@ -163,10 +166,10 @@ set_tests_properties(sim_rooms PROPERTIES LABELS "no_asan")  # reads sources onl
 # ctest starts the tests of highest COST first (a fresh clone has no timing record of its own): the
 # longest, weighted by their seconds on the 2-core machine (under the asan preset where they run there),
 # no longer end a run alone.
-set_tests_properties(sim_campaign_cli PROPERTIES COST 90)
-set_tests_properties(campaign_limits PROPERTIES COST 40)
+set_tests_properties(sim_campaign_cli PROPERTIES COST 60)
+set_tests_properties(campaign_limits PROPERTIES COST 20)
 set_tests_properties(sim_cli_hostile PROPERTIES COST 30)
-set_tests_properties(campaign_slice_run PROPERTIES COST 28)
+set_tests_properties(campaign_slice_run PROPERTIES COST 20)
 set_tests_properties(sim_hostile_harness PROPERTIES COST 11)
 set_tests_properties(sim_scenarios PROPERTIES COST 10)
 set_tests_properties(plot_script PROPERTIES COST 30)

@@ -19,6 +19,9 @@ from pathlib import Path
 # Under the asan preset (BIOQUAD_SANITIZED=1) the programs are sanitized: ASan reserves terabytes of address
 # space, so an address-space limit cannot apply, and UBSan's checks need descriptors of their own.
 SANITIZED = os.environ.get("BIOQUAD_SANITIZED") == "1"
+# Flights of the campaigns a signal stops midway: enough that the signal comes long before the end. The
+# sanitized programs fly about ten times slower, so a quarter of them is still as long a run.
+INTERRUPTED_FLIGHTS = 100 if SANITIZED else 400
 
 CAMPAIGN, SIM, SOURCE = sys.argv[1], sys.argv[2], Path(sys.argv[3])
 del sys.argv[1:4]
@@ -264,7 +267,7 @@ class CampaignCli(unittest.TestCase):
         self.assertFalse((self.dir / "m.csv").exists())
 
     def test_resume_after_sigkill_loses_and_duplicates_nothing(self):
-        spec = self.spec(flights=400, duration=1.0)
+        spec = self.spec(flights=INTERRUPTED_FLIGHTS, duration=1.0)
         out = self.dir / "killed.csv"
         p = subprocess.Popen([CAMPAIGN, spec, "--threads", "2", "--out", out, "--quiet"])
         deadline = time.time() + 60
@@ -274,7 +277,7 @@ class CampaignCli(unittest.TestCase):
         p.wait()
         kept = len(data_rows(out)) - 1
         self.assertGreater(kept, 0)
-        self.assertLess(kept, 800, "the campaign finished before the kill: make it longer")
+        self.assertLess(kept, 2 * INTERRUPTED_FLIGHTS, "the campaign finished before the kill: make it longer")
         self.bad(["merge", "--out", self.dir / "early.csv", out], ["missing"])
         self.campaign(spec, "--threads", "2", "--out", out, "--resume", "--quiet")
         self.campaign("merge", "--out", self.dir / "resumed.csv", out)
@@ -282,7 +285,8 @@ class CampaignCli(unittest.TestCase):
         self.campaign("merge", "--out", self.dir / "reference.csv", self.dir / "clean.csv")
         self.assertEqual((self.dir / "resumed.csv").read_bytes(), (self.dir / "reference.csv").read_bytes())
         # a resume of another campaign's file is refused
-        self.bad([self.spec("x.toml", seed=9, flights=400, duration=1.0), "--out", out, "--resume"], ["another campaign"])
+        self.bad([self.spec("x.toml", seed=9, flights=INTERRUPTED_FLIGHTS, duration=1.0), "--out", out, "--resume"],
+                 ["another campaign"])
 
     def test_a_second_process_on_the_same_rows_file_is_refused(self):
         # A --resume while the first process still writes the file (a requeued Slurm task, the same command
@@ -313,7 +317,7 @@ class CampaignCli(unittest.TestCase):
         trajectory files; a file-size limit (SIGXFSZ) cuts a row. Each time the rows file holds only whole
         rows of this campaign (a cut one is dropped by --resume), and --resume finishes it exactly."""
         import resource
-        spec = self.spec(flights=400, duration=1.0)
+        spec = self.spec(flights=INTERRUPTED_FLIGHTS, duration=1.0)
         self.campaign(spec, "--threads", "2", "--out", self.dir / "clean.csv", "--quiet")
         self.campaign("merge", "--out", self.dir / "reference.csv", self.dir / "clean.csv")
         reference = (self.dir / "reference.csv").read_bytes()
@@ -345,7 +349,7 @@ class CampaignCli(unittest.TestCase):
                     self.assertIn("# end=", (traj / f).read_text()[-200:], f)
                 kept = len(data_rows(out)) - 1
                 self.assertGreater(kept, 0)
-                self.assertLess(kept, 800)
+                self.assertLess(kept, 2 * INTERRUPTED_FLIGHTS)
                 self.campaign(spec, "--threads", "2", "--out", out, "--resume", "--quiet")
                 merged = self.dir / f"merged{status}.csv"
                 self.campaign("merge", "--out", merged, out)

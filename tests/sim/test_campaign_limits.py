@@ -1,7 +1,7 @@
 """scripts/campaign_doc.py limits' two campaign files fly the robustness campaign's own flights: at the
 baselines' own limits the rows equal the campaign's rows of those pairs, metric for metric, and at the
 common limits every row carries the common values ([P]'s, read from the scenario) in its sampled columns.
-Two flights (shard 1/500), with the standard library only.
+Two flights (shard 1/500; one under the sanitizers), with the standard library only.
 
 Usage: test_campaign_limits.py BIOQUAD_CAMPAIGN
 """
@@ -21,7 +21,9 @@ import limits  # noqa: E402
 
 CAMPAIGN = None
 SPEC = ROOT / "examples" / "campaigns" / "robustness.toml"
-SHARD = "1/500"
+# Two flights of each controller (shard 1/500); one under the sanitizers (asan preset), ten times slower.
+FLIGHTS = 1 if os.environ.get("BIOQUAD_SANITIZED") == "1" else 2
+SHARD = f"1/{1000 // FLIGHTS}"
 
 
 def fly(spec, out):
@@ -61,7 +63,7 @@ class CampaignLimits(unittest.TestCase):
             rhead, rates = fly(paths["rates"], Path(d) / "rates.csv")
         metrics = ["rms_position_error_after_transient_m", "max_position_error_m", "time_at_tilt_limit_s",
                    "time_at_rotor_limits_s", "samples", "status"]
-        self.assertEqual(len(own), 2 * len(flown["own"]))
+        self.assertEqual(len(own), FLIGHTS * len(flown["own"]))
         for key, row in own.items():
             for m in metrics:
                 self.assertEqual(row[m], base[key][m], f"{key} {m}")
@@ -70,7 +72,7 @@ class CampaignLimits(unittest.TestCase):
             for col in ("vehicle.mass_kg", "motor.time_constant_s", "initial_state.p_W[0]", "noise_seed"):
                 self.assertEqual(row[col], base[key][col], f"{key} {col}")
         # PX4's loop rates: the same draws, the loop rates in the sampled columns, 400 samples a second
-        self.assertEqual(sorted(rates), [(f, "px4") for f in ("0", "1")])
+        self.assertEqual(sorted(rates), [(str(f), "px4") for f in range(FLIGHTS)])
         for key, row in rates.items():
             for col in ("vehicle.mass_kg", "motor.time_constant_s", "initial_state.p_W[0]", "noise_seed"):
                 self.assertEqual(row[col], base[key][col], f"{key} {col}")
