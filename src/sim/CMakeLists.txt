@@ -8,7 +8,7 @@
 #   front_end  what bioquad_sim, bioquad_campaign and Python share: overrides, outputs, exit statuses
 #   batch      many drones per call in SIMD lanes
 #   crazyflie  the Crazyflie firmware's controllers (GPL-3.0, built by cmake/crazyflie.cmake)
-# bioquad_simcore is all of them but batch and crazyflie: what the apps link. The only bioquad code that
+# bioquad_simcore is all of them but batch and crazyflie: what the apps link (bioquad_campaign also batch). The only bioquad code that
 # allocates; firmware users of the header-only library never need it (or SUNDIALS, or toml++).
 find_package(SUNDIALS 6 CONFIG QUIET COMPONENTS cvode nvecserial)
 if(NOT SUNDIALS_FOUND)
