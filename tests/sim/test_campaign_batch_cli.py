@@ -14,6 +14,8 @@ import tempfile
 import unittest
 from pathlib import Path
 
+from campaign_cli_support import CampaignCliCase, run
+
 CAMPAIGN = sys.argv[1]
 del sys.argv[1:2]
 
@@ -50,16 +52,14 @@ max = 0.01
 BOUND = 1e-9
 
 
-def run(*args):
-    return subprocess.run([str(a) for a in args], capture_output=True, text=True)
-
-
 def table(path):
     lines = [l for l in Path(path).read_text().splitlines() if not l.startswith("#")]
     return {(r["flight"], r["controller"]): r for r in csv.DictReader(lines)}
 
 
-class BatchCampaignCli(unittest.TestCase):
+class BatchCampaignCli(CampaignCliCase):
+    CAMPAIGN = CAMPAIGN
+
     def setUp(self):
         tmp = tempfile.TemporaryDirectory()
         self.addCleanup(tmp.cleanup)
@@ -71,14 +71,6 @@ class BatchCampaignCli(unittest.TestCase):
         r = run(CAMPAIGN, *args, *([] if args[0] == "merge" else ["--quiet"]))
         self.assertEqual(r.returncode, 0, r.stderr)
         return r
-
-    def bad(self, args, words):
-        r = run(CAMPAIGN, *args)
-        self.assertEqual(r.returncode, 2, (args, r.stderr))
-        lines = r.stderr.strip().splitlines()
-        self.assertEqual(len(lines), 1, r.stderr)
-        for w in words:
-            self.assertIn(w, lines[0])
 
     def test_same_rows_for_any_threads_shards_and_resume(self):
         one, two = self.dir / "one.csv", self.dir / "two.csv"

@@ -16,6 +16,8 @@ import time
 import unittest
 from pathlib import Path
 
+from campaign_cli_support import CampaignCliCase, run
+
 # Under the asan preset (BIOQUAD_SANITIZED=1) the programs are sanitized: ASan reserves terabytes of address
 # space, so an address-space limit cannot apply, and UBSan's checks need descriptors of their own.
 SANITIZED = os.environ.get("BIOQUAD_SANITIZED") == "1"
@@ -54,16 +56,14 @@ max_position_error_m = {{ max = {max_error} }}
 """
 
 
-def run(*args, **kw):
-    return subprocess.run([str(a) for a in args], capture_output=True, text=True, **kw)
-
-
 def data_rows(path):
     return sorted(l for l in Path(path).read_text().splitlines() if l and not l.startswith("#"))[:-1] \
         if False else [l for l in Path(path).read_text().splitlines() if l and not l.startswith("#")]
 
 
-class CampaignCli(unittest.TestCase):
+class CampaignCli(CampaignCliCase):
+    CAMPAIGN = CAMPAIGN
+
     def setUp(self):
         tmp = tempfile.TemporaryDirectory()
         self.addCleanup(tmp.cleanup)
@@ -79,14 +79,6 @@ class CampaignCli(unittest.TestCase):
         if ok:
             self.assertEqual(r.returncode, 0, r.stderr)
         return r
-
-    def bad(self, args, words):
-        r = run(CAMPAIGN, *args)
-        self.assertEqual(r.returncode, 2, (args, r.stderr))
-        lines = r.stderr.strip().splitlines()
-        self.assertEqual(len(lines), 1, r.stderr)
-        for w in words:
-            self.assertIn(w, lines[0])
 
     def test_bad_input_exits_2_with_one_line_and_touches_nothing(self):
         spec = self.spec()
