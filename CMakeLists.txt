@@ -90,16 +90,16 @@ else()
 endif()
 
 # Lanes (include/bioquad/lane.hpp, docs/batch.md): with BIOQUAD_LANE_AVX2 the batched engine's and its tests'
-# sources get -mavx2, one register for 4 doubles (off, the default: the same code in SSE2 halves, slower,
-# and a binary that runs on any x86-64). FMA is left out and contraction off, so that a lane rounds as the
-# scalar code does; Eigen keeps the 16-byte alignment of the other sources, so that every struct has one
-# layout across the program.
-option(BIOQUAD_LANE_AVX2 "Compile the batched engine (lanes of drones) with -mavx2 (its binaries need AVX2)" OFF)
+# sources get -mavx2 -mfma, one register for 4 doubles and products contracted into fused multiply-adds
+# (off, the default: the same code in SSE2 halves, slower, and a binary that runs on any x86-64). A lane then
+# rounds differently from the scalar code, within the bounds its tests check; Eigen keeps the 16-byte
+# alignment of the other sources, so that every struct has one layout across the program.
+option(BIOQUAD_LANE_AVX2 "Compile the batched engine (lanes of drones) with -mavx2 -mfma (its binaries need both)" OFF)
 include(CheckCXXCompilerFlag)
-check_cxx_compiler_flag(-mavx2 bioquad_HAS_MAVX2)
+check_cxx_compiler_flag("-mavx2 -mfma" bioquad_HAS_MAVX2)
 function(bioquad_lane_options target)
   if(BIOQUAD_LANE_AVX2 AND bioquad_HAS_MAVX2)
-    target_compile_options(${target} PRIVATE -mavx2 -ffp-contract=off)
+    target_compile_options(${target} PRIVATE -mavx2 -mfma -ffp-contract=fast)
     target_compile_definitions(${target} PRIVATE EIGEN_MAX_STATIC_ALIGN_BYTES=16)
   endif()
 endfunction()

@@ -82,6 +82,41 @@ TYPED_TEST(LaneTest, ElementaryFunctionsAreTheCLibrarysWithinAFewUlpsLaneByLane)
   }
 }
 
+TYPED_TEST(LaneTest, SinCosNearAnAngleIsSinCosOfTheAngleWithinAFewUlpsOfOne) {
+  using T = TypeParam;
+  constexpr int N = width<T>;
+  // GIVEN seeded angles a and steps d from them: most within the series' 2^-5, some beyond, some NaN
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> angle(-4, 4), unit(-1, 1);
+  double worst = 0;
+  int beyond = 0;
+  for (int k = 0; k < 20000; ++k) {
+    L<T> a, x;
+    for (int i = 0; i < N; ++i) {
+      const double d = k % 10 == 0 ? 0.2 * unit(rng) : std::ldexp(unit(rng), -5 - int(20 * std::abs(unit(rng))));
+      a.set(i, T(angle(rng)));
+      x.set(i, T(double(a[i]) + d));
+      beyond += std::abs(double(x[i]) - double(a[i])) > std::ldexp(1.0, -5);
+    }
+    if (k == 7) x.set(N - 1, std::numeric_limits<T>::quiet_NaN());
+    // WHEN sin and cos of x are taken from those of a
+    const SinCos<L<T>> near = sincos_near(sincos(a), a, x), full = sincos(x);
+    // THEN each lane is sincos(x) to a few ulps of 1 (absolute), NaN for NaN
+    for (int i = 0; i < N; ++i) {
+      if (std::isnan(x[i])) {
+        EXPECT_TRUE(std::isnan(near.sin[i]) && std::isnan(near.cos[i]));
+        continue;
+      }
+      const double one_ulp = std::numeric_limits<T>::epsilon();
+      worst = std::max(worst, std::abs(double(near.sin[i]) - double(full.sin[i])) / one_ulp);
+      worst = std::max(worst, std::abs(double(near.cos[i]) - double(full.cos[i])) / one_ulp);
+    }
+  }
+  std::printf("sincos_near: worst %.2f ulps of 1, %d lanes beyond the series\n", worst, beyond);
+  EXPECT_GT(beyond, 1000);
+  EXPECT_LE(worst, 2.0);
+}
+
 TYPED_TEST(LaneTest, SelectionIsTheScalarTernaryLaneByLane) {
   using T = TypeParam;
   constexpr int N = width<T>;

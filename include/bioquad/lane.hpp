@@ -62,10 +62,17 @@ template <typename T, int N> struct LaneMask {
   friend LaneMask operator||(LaneMask a, bool b) noexcept { return a || LaneMask(b); }
 };
 
+/// Whether any lane is set: one vptest on AVX, the lanes' bits or-ed without a branch elsewhere.
 template <typename T, int N> bool any(LaneMask<T, N> m) noexcept {
-  for (int i = 0; i < N; ++i)
-    if (m.bits[i] != 0) return true;
-  return false;
+#if defined(__AVX__)
+  if constexpr (sizeof(m.bits) == 32) {
+    typedef long long Quad __attribute__((vector_size(32)));
+    return !__builtin_ia32_ptestz256(Quad(m.bits), Quad(m.bits));
+  }
+#endif
+  typename LaneMask<T, N>::Int acc = 0;
+  for (int i = 0; i < N; ++i) acc |= m.bits[i];
+  return acc != 0;
 }
 template <typename T, int N> bool all(LaneMask<T, N> m) noexcept { return !any(!m); }
 constexpr bool all(bool b) noexcept { return b; }
@@ -176,6 +183,24 @@ template <typename T, int N, class F> Lane<T, N> each_where(LaneMask<T, N> where
     if (where[i]) r.set(i, f(i));
   return r;
 }
+// The rare paths of the hot functions below, out of line so that the common path keeps its values in
+// registers (no spill, no stack frame): the C library's function in the lanes of `where`.
+template <typename T, int N>
+[[gnu::cold, gnu::noinline]] void libm_sincos_where(LaneMask<T, N> where, Lane<T, N> x,
+                                                    SinCos<Lane<T, N>>& r) noexcept {
+  r.sin = each_where(where, r.sin, [&](int i) { return std::sin(x[i]); });
+  r.cos = each_where(where, r.cos, [&](int i) { return std::cos(x[i]); });
+}
+template <typename T, int N>
+[[gnu::cold, gnu::noinline]] Lane<T, N> libm_atan2_where(LaneMask<T, N> where, Lane<T, N> y, Lane<T, N> x,
+                                                         Lane<T, N> r) noexcept {
+  return each_where(where, r, [&](int i) { return std::atan2(y[i], x[i]); });
+}
+template <typename T, int N>
+[[gnu::cold, gnu::noinline]] Lane<T, N> fmod_where(LaneMask<T, N> where, Lane<T, N> x, Lane<T, N> y,
+                                                   Lane<T, N> r) noexcept {
+  return each_where(where, r, [&](int i) { return std::fmod(x[i], y[i]); });
+}
 }  // namespace detail
 
 /// Correctly rounded, as std::sqrt (one vsqrtpd / vsqrtps: the vector extension's loop is vectorised).
@@ -249,11 +274,9 @@ template <typename T, int N> SinCos<Lane<T, N>> sincos(Lane<T, N> x) noexcept {
     s = select(ax < L(0x1p-12f), x, s);
     c = select(ax < L(0x1p-12f), L(1), c);
   }
-  if (!all(in_range)) {
-    s = detail::each_where(!in_range, s, [&](int i) { return std::sin(x[i]); });
-    c = detail::each_where(!in_range, c, [&](int i) { return std::cos(x[i]); });
-  }
-  return {s, c};
+  SinCos<L> r{s, c};
+  if (!all(in_range)) detail::libm_sincos_where(!in_range, x, r);
+  return r;
 }
 /// The library's call sites take sin and cos together through elementary::sincos, whose fallback for a type
 /// that is not float or double is detail::libm_sincos (two calls): for the lanes of one register, one.
@@ -268,6 +291,27 @@ template <> inline SinCos<Lane<float, 8>> libm_sincos<Lane<float, 8>>(Lane<float
 
 template <typename T, int N> Lane<T, N> sin(Lane<T, N> x) noexcept { return sincos(x).sin; }
 template <typename T, int N> Lane<T, N> cos(Lane<T, N> x) noexcept { return sincos(x).cos; }
+
+/// sin and cos of x near an angle a whose sin and cos are known (`at_a`): with d = x - a, the angle-sum
+/// formulas sin a + (sin a (cos d - 1) + cos a sin d) and likewise for cos, sin d and cos d - 1 by their
+/// Taylor series to d^7 and d^8 (the first term left out is below 1e-19 for |d| <= 2^-5). Within a few
+/// ulps of 1 of sincos(x) (absolute; tests/test_lane.cpp); the lanes with |d| > 2^-5 take sincos(x) itself.
+/// For a Runge-Kutta stage's angles from those of its step's start (the batched engine's RK4).
+template <typename T, int N>
+SinCos<Lane<T, N>> sincos_near(const SinCos<Lane<T, N>>& at_a, Lane<T, N> a, Lane<T, N> x) noexcept {
+  using L = Lane<T, N>;
+  const L d = x - a, z = d * d;
+  const L sin_d = d + d * z * (L(T(-1) / T(6)) + z * (L(T(1) / T(120)) + z * L(T(-1) / T(5040))));
+  const L cos_d_m1 = z * (L(T(-0.5)) + z * (L(T(1) / T(24)) + z * (L(T(-1) / T(720)) + z * L(T(1) / T(40320)))));
+  SinCos<L> r{at_a.sin + (at_a.sin * cos_d_m1 + at_a.cos * sin_d), at_a.cos + (at_a.cos * cos_d_m1 - at_a.sin * sin_d)};
+  const LaneMask<T, N> far = !(abs(d) <= L(T(0x1p-5)));  // NaN too
+  if (any(far)) {
+    const SinCos<L> full = sincos(x);
+    r.sin = select(far, full.sin, r.sin);
+    r.cos = select(far, full.cos, r.cos);
+  }
+  return r;
+}
 
 /// atan2(y, x): |u| = min/max of |x|, |y| <= 1, reduced about pi/4 to |u| <= tan(pi/8), then the
 /// polynomial of FreeBSD msun s_atan.c (double) or s_atanf.c (float) on |u| < 7/16, the octant and the
@@ -321,7 +365,7 @@ template <typename T, int N> Lane<T, N> atan2(Lane<T, N> y, Lane<T, N> x) noexce
   a = select(swap, pio2_hi - (a - pio2_lo), a);
   a = select(x < L(0), pi_hi - (a - pi_lo), a);
   a = select(M(typename M::Bits(y.v) < 0), -a, a);  // the sign bit of y: atan2(-0, x > 0) = -0
-  if (!all(regular)) a = detail::each_where(!regular, a, [&](int i) { return std::atan2(y[i], x[i]); });
+  if (!all(regular)) a = detail::libm_atan2_where(!regular, y, x, a);
   return a;
 }
 
@@ -342,10 +386,20 @@ template <typename T, int N> Lane<T, N> wrap_pi(Lane<T, N> a) noexcept {
   const L shifted = a + L(pi<T>());
   const LaneMask<T, N> inside = shifted > L(0) && shifted < two_pi;
   a = shifted;
-  if (!all(inside)) a = detail::each_where(!inside, a, [&](int i) { return std::fmod(shifted[i], two_pi[i]); });
+  if (!all(inside)) a = detail::fmod_where(!inside, shifted, two_pi, a);
   a = select(a <= L(0), a + two_pi, a);
   return a - L(pi<T>());
 }
+
+namespace detail {
+template <typename T, int N>
+[[gnu::cold, gnu::noinline]] Lane<T, N> expm1_relaxation_where(LaneMask<T, N> where, Lane<T, N> x, Lane<T, N> lambda,
+                                                               Lane<T, N> dt_s, Lane<T, N> r) noexcept {
+  return each_where(where, r, [&](int i) {
+    return std::abs(x[i]) > Constants<T>::epsilon() ? -std::expm1(-x[i]) / lambda[i] : dt_s[i];
+  });
+}
+}  // namespace detail
 
 /// shunting.hpp's relaxation_factor, (1 - exp(-x)) / lambda: dt_s phi1(-x) by elementary.hpp's series in
 /// its longest form for |x| <= 1/4 (every lane, no branch); -expm1(-x) / lambda beyond (dt_s below epsilon),
@@ -371,11 +425,7 @@ template <typename T, int N> Lane<T, N> relaxation_factor(Lane<T, N> x, Lane<T, 
   }
   L r = dt_s * series;
   const LaneMask<T, N> small = abs(x) <= L(elementary::detail::phi1_series_limit<T>());
-  if (!all(small)) {
-    r = detail::each_where(!small, r, [&](int i) {
-      return std::abs(x[i]) > Constants<T>::epsilon() ? -std::expm1(-x[i]) / lambda[i] : dt_s[i];
-    });
-  }
+  if (!all(small)) r = detail::expm1_relaxation_where(!small, x, lambda, dt_s, r);
   return r;
 }
 

@@ -47,11 +47,11 @@ template <typename Scalar, typename Vec> struct PackedPlantView {
 
 /// The body of derivative() below for any X and DX with PlantState's members (PlantState itself, or
 /// PackedPlantView on the integrators' vectors): one set of operations in one order for both forms.
+/// `trig` holds the sines and cosines of x's Euler angles (shared by R_WB e3 and R_Theta).
 template <typename Scalar, typename X, typename DX>
-void plant_derivative(const VehicleParams<Scalar>& v, const Wrench<Scalar>& w, const X& x, const PlantInput<Scalar>& u,
-                      DX& dx) noexcept {
+void plant_derivative(const VehicleParams<Scalar>& v, const Wrench<Scalar>& w, const EulerTrig<Scalar>& trig,
+                      const X& x, const PlantInput<Scalar>& u, DX& dx) noexcept {
   const Euler<Scalar> att = x.attitude();
-  const EulerTrig<Scalar> trig = EulerTrig<Scalar>::of(att);  // shared by R_WB e3 and R_Theta
   // [P] Eq. (1), line 1
   dx.p_W = x.v_W;
   // [P] Eq. (1), line 2 (printed as dTheta/dt: paper-notes E3), with T_B = T e3 - m g R^T e3
@@ -64,6 +64,11 @@ void plant_derivative(const VehicleParams<Scalar>& v, const Wrench<Scalar>& w, c
   const Vec3<Scalar> G_a = v.rotor_inertia_kgm2 * rotor_net * Vec3<Scalar>(x.w_B.y(), -x.w_B.x(), Scalar(0));
   const Vec3<Scalar> Iw = v.inertia_kgm2.cwiseProduct(x.w_B);
   dx.w_B = (w.tau_B + G_a - x.w_B.cross(Iw) + u.M_d_B).cwiseQuotient(v.inertia_kgm2);
+}
+template <typename Scalar, typename X, typename DX>
+void plant_derivative(const VehicleParams<Scalar>& v, const Wrench<Scalar>& w, const X& x, const PlantInput<Scalar>& u,
+                      DX& dx) noexcept {
+  plant_derivative(v, w, EulerTrig<Scalar>::of(x.attitude()), x, u, dx);
 }
 
 }  // namespace detail

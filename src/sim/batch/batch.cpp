@@ -99,14 +99,55 @@ PlantState<L> dopri5_step(const VehicleParams<L>& v, const RotorAllocation<L>& m
                                c(-2187.0 / 6784) * k5 + c(11.0 / 84) * k6);
 }
 
+/// x + c k, member by member (PlantState::Packed's coefficients, in its operations).
+PlantState<L> stage(const PlantState<L>& x, L c, const PlantState<L>& k) {
+  return {x.p_W + c * k.p_W, x.v_W + c * k.v_W, x.euler + c * k.euler, x.w_B + c * k.w_B};
+}
+
+/// The stage's EulerTrig from the step's start's (sincos_near: the stage's angles are near the start's).
+EulerTrig<L> trig_near(const EulerTrig<L>& t0, const Vec3<L>& euler0, const Vec3<L>& euler) {
+  const SinCos<L> f = sincos_near({t0.sf, t0.cf}, euler0.x(), euler.x());
+  const SinCos<L> t = sincos_near({t0.st, t0.ct}, euler0.y(), euler.y());
+  const SinCos<L> p = sincos_near({t0.sp, t0.cp}, euler0.z(), euler.z());
+  return {f.cos, f.sin, t.cos, t.sin, p.cos, p.sin};
+}
+
+/// One classical RK4 step of the plant over h with the input held: rk4_step's stages (plant.hpp) in its
+/// operations, the rotors' wrench computed once for the four right-hand sides (the input is held), and
+/// the sines and cosines of stages 2-4 from those of the step's start (trig_near) instead of anew: the
+/// same values to rounding (docs/batch.md).
+[[gnu::flatten]] PlantState<L> rk4_lanes(const VehicleParams<L>& v, const Wrench<L>& w, const PlantState<L>& x,
+                                         const PlantInput<L>& u, L h) {
+  const L h2 = h / L(2);
+  const EulerTrig<L> t0 = EulerTrig<L>::of(x.attitude());
+  PlantState<L> k1, k2, k3, k4;
+  detail::plant_derivative(v, w, t0, x, u, k1);
+  const PlantState<L> x2 = stage(x, h2, k1);
+  detail::plant_derivative(v, w, trig_near(t0, x.euler, x2.euler), x2, u, k2);
+  const PlantState<L> x3 = stage(x, h2, k2);
+  detail::plant_derivative(v, w, trig_near(t0, x.euler, x3.euler), x3, u, k3);
+  const PlantState<L> x4 = stage(x, h, k3);
+  detail::plant_derivative(v, w, trig_near(t0, x.euler, x4.euler), x4, u, k4);
+  const L h6 = h / L(6);
+  const auto sum = [&](const Vec3<L>& a, const Vec3<L>& b, const Vec3<L>& c, const Vec3<L>& d) -> Vec3<L> {
+    return a + L(2) * b + L(2) * c + d;
+  };
+  return {x.p_W + h6 * sum(k1.p_W, k2.p_W, k3.p_W, k4.p_W), x.v_W + h6 * sum(k1.v_W, k2.v_W, k3.v_W, k4.v_W),
+          x.euler + h6 * sum(k1.euler, k2.euler, k3.euler, k4.euler), x.w_B + h6 * sum(k1.w_B, k2.w_B, k3.w_B, k4.w_B)};
+}
+
 /// One control period [t0, t1] in `steps` equal steps, the input held: RK4 as the single-drone simulator's
 /// (runge_kutta.cpp), or Dormand-Prince 5 at the same fixed step; h = (t1 - t0) / steps.
 PlantState<L> integrate(Method method, const VehicleParams<L>& v, const RotorAllocation<L>& mixer,
                         const PlantState<L>& x, const PlantInput<L>& u, double t0, double t1, int steps) {
   const double h = (t1 - t0) / double(steps);
   PlantState<L> y = x;
-  for (int i = 0; i < steps; ++i)
-    y = method == Method::dopri5 ? dopri5_step(v, mixer, y, u, h) : rk4_step(v, mixer, y, u, L(h));
+  if (method == Method::dopri5) {
+    for (int i = 0; i < steps; ++i) y = dopri5_step(v, mixer, y, u, h);
+    return y;
+  }
+  const Wrench<L> w = mixer.wrench(u.rotor_speed_radps);
+  for (int i = 0; i < steps; ++i) y = rk4_lanes(v, w, y, u, L(h));
   return y;
 }
 
