@@ -87,7 +87,7 @@ import json; print(json.dumps(out))
 
 # Callgrind parts of a batched run: inclusive instructions of these functions (demangled names).
 PARTS = [
-    ("plant", "bioquad::rk4_step<bioquad::Lane<double, 4> >"),
+    ("plant", "bioquad::sim::(anonymous namespace)::integrate("),
     ("controller", "bioquad::LanePair<bioquad::Lane<double, 4>, (bioquad::PositionLaw)1, (bioquad::RateLaw)3>::update("),
     ("mixer", "bioquad::mix<double, 4>("),
     ("reference", "bioquad::Helix<bioquad::Lane<double, 4> >::sample("),
@@ -99,7 +99,7 @@ PARTS = [
 # around them.
 CAMPAIGN_PARTS = [
     ("flight", "fly_group<(bioquad::PositionLaw)1, (bioquad::RateLaw)3>"),
-    ("plant", "bioquad::rk4_step<bioquad::Lane<double, 4> >"),
+    ("plant", "bioquad::sim::(anonymous namespace)::integrate("),
     ("controller", "bioquad::LanePair<bioquad::Lane<double, 4>, (bioquad::PositionLaw)1, (bioquad::RateLaw)3>::update("),
 ]
 
@@ -199,7 +199,7 @@ def markdown(r):
                   "| part | instructions per drone-step |", "|---|---|"]
         for key, label in [("controller", "controller (LanePair::update: bb-fbsmc and the mixer)"),
                            ("mixer", "  of which the mixer"),
-                           ("plant", "plant (rk4_step: 4 right-hand sides)"), ("reference", "reference (helix)"),
+                           ("plant", "plant (integrate: the engine's RK4, 4 right-hand sides)"), ("reference", "reference (helix)"),
                            ("rest", "rest of the flight: metrics, limits, disturbance steps"
                                     + ("" if cg.get("reference") else ", the helix (inlined)")),
                            ("total", "total")]:
@@ -211,7 +211,7 @@ def markdown(r):
             lines += ["", "Where the instructions of a drone-step of the campaign on the batched engine go "
                       "(`bioquad_campaign --engine batch --threads 1`, measured the same way):", "",
                       "| part | instructions per drone-step |", "|---|---|"]
-            for key, label in [("controller", "controller (LanePair::update)"), ("plant", "plant (rk4_step)"),
+            for key, label in [("controller", "controller (LanePair::update)"), ("plant", "plant (integrate)"),
                                ("rest", "rest of the lane groups' flights: every summary metric, limits, helix"),
                                ("runner", "campaign runner outside the flights: rows, scenarios, threads"),
                                ("total", "total")]:
