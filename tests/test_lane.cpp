@@ -117,6 +117,47 @@ TYPED_TEST(LaneTest, SinCosNearAnAngleIsSinCosOfTheAngleWithinAFewUlpsOfOne) {
   EXPECT_LE(worst, 2.0);
 }
 
+TYPED_TEST(LaneTest, LogIsTheCLibrarysWithinOneUlpLaneByLane) {
+  using T = TypeParam;
+  constexpr int N = width<T>;
+  // GIVEN seeded arguments: Box-Muller's 1 - u of (0, 1], and magnitudes over the whole normal range
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0, 1), exponent(-1000, 1000);
+  double worst = 0;
+  for (int k = 0; k < 20000; ++k) {
+    L<T> x;
+    for (int i = 0; i < N; ++i) {
+      const double v =
+          k % 2 ? 1 - unit(rng) : std::pow(2.0, std::is_same_v<T, double> ? exponent(rng) : exponent(rng) / 8);
+      x.set(i, T(v));
+    }
+    // WHEN the logarithm is taken lane-wise
+    const L<T> r = log(x);
+    // THEN each lane is within one ulp of the C library's
+    for (int i = 0; i < N; ++i) worst = std::max(worst, ulps<T>(r[i], std::log(x[i])));
+  }
+  std::printf("log: worst %.2f ulps\n", worst);
+  EXPECT_LE(worst, 1.0);
+  // special values, and the lanes e_log.c's method leaves to the C library: its own values
+  const T specials[] = {T(1),
+                        T(0),
+                        T(-0.0),
+                        T(-1),
+                        std::numeric_limits<T>::denorm_min(),
+                        std::numeric_limits<T>::infinity(),
+                        std::numeric_limits<T>::quiet_NaN(),
+                        T(2)};
+  for (int k = 0; k < 8; k += N) {
+    L<T> x = T(1);
+    for (int i = 0; i < N && k + i < 8; ++i) x.set(i, specials[k + i]);
+    const L<T> r = log(x);
+    for (int i = 0; i < N && k + i < 8; ++i) {
+      const T want = std::log(specials[k + i]);
+      EXPECT_TRUE(r[i] == want || (std::isnan(want) && std::isnan(r[i]))) << specials[k + i];
+    }
+  }
+}
+
 TYPED_TEST(LaneTest, SelectionIsTheScalarTernaryLaneByLane) {
   using T = TypeParam;
   constexpr int N = width<T>;

@@ -292,6 +292,55 @@ template <> inline SinCos<Lane<float, 8>> libm_sincos<Lane<float, 8>>(Lane<float
 template <typename T, int N> Lane<T, N> sin(Lane<T, N> x) noexcept { return sincos(x).sin; }
 template <typename T, int N> Lane<T, N> cos(Lane<T, N> x) noexcept { return sincos(x).cos; }
 
+namespace detail {
+template <typename T, int N>
+[[gnu::cold, gnu::noinline]] Lane<T, N> libm_log_where(LaneMask<T, N> where, Lane<T, N> x, Lane<T, N> r) noexcept {
+  return each_where(where, r, [&](int i) { return std::log(x[i]); });
+}
+}  // namespace detail
+
+/// The natural logarithm: FreeBSD msun e_log.c's method in every lane of a positive normal x (x = 2^k (1 + f)
+/// with sqrt(2)/2 <= 1 + f < sqrt(2), s = f / (2 + f), its Lg1-Lg7 polynomial, and of its two final forms
+/// the one e_log.c takes for that f), without e_log.c's shortcut for |f| < 2^-20. Other lanes (zero,
+/// negative, subnormal, Inf, NaN) and lanes of float: std::log. Within 1 ulp of the C library's
+/// (tests/test_lane.cpp).
+template <typename T, int N> Lane<T, N> log(Lane<T, N> x) noexcept {
+  using L = Lane<T, N>;
+  using M = LaneMask<T, N>;
+  if constexpr (!std::is_same_v<T, double>) {
+    return detail::libm_log_where(M(true), x, x);
+  } else {
+    using Bits = typename M::Bits;
+    const Bits bits = Bits(x.v);
+    const M regular = x >= L(0x1p-1022) && x <= L(std::numeric_limits<double>::max());
+    const Bits mantissa = bits & (Bits{} + std::int64_t(0x000fffffffffffff));
+    // 1 + f in [sqrt(2)/2, sqrt(2)): the exponent of 1 or of 1/2 by the mantissa's high bits (e_log.c)
+    const Bits half =
+        (mantissa + (Bits{} + std::int64_t(0x95f6400000000))) & (Bits{} + std::int64_t(0x0010000000000000));
+    const L reduced(typename L::Values(mantissa | (half ^ (Bits{} + std::int64_t(0x3ff0000000000000)))));
+    const Bits k = ((bits >> 52) & (Bits{} + std::int64_t(0x7ff))) - (Bits{} + std::int64_t(1023)) + (half >> 52);
+    // k as a double, exactly, by the 1.5 2^52 shift (AVX2 has no 64-bit integer conversion)
+    const L dk = L(typename L::Values((k + (Bits{} + std::int64_t(0x4338000000000000))))) - L(0x1.8p52);
+    const L f = reduced - L(1);
+    const L s = f / (L(2) + f), z = s * s, w = z * z;
+    const L t1 =
+        w * (L(3.999999999940941908e-01) + w * (L(2.222219843214978396e-01) + w * L(1.531383769920937332e-01)));
+    const L t2 =
+        z * (L(6.666666666666735130e-01) +
+             w * (L(2.857142874366239149e-01) + w * (L(1.818357216161805012e-01) + w * L(1.479819860511658591e-01))));
+    const L R = t2 + t1;
+    const L ln2_hi(6.93147180369123816490e-01), ln2_lo(1.90821492927058770002e-10);
+    const Bits hx = mantissa >> 32;
+    const M large((((hx - (Bits{} + std::int64_t(0x6147a))) | ((Bits{} + std::int64_t(0x6b851)) - hx)) > 0));
+    const L hfsq = L(0.5) * f * f;
+    const L with_hfsq = dk * ln2_hi - ((hfsq - (s * (hfsq + R) + dk * ln2_lo)) - f);
+    const L without = dk * ln2_hi - ((s * (f - R) - dk * ln2_lo) - f);
+    L r = select(large, with_hfsq, without);
+    if (!all(regular)) r = detail::libm_log_where(!regular, x, r);
+    return r;
+  }
+}
+
 /// sin and cos of x near an angle a whose sin and cos are known (`at_a`): with d = x - a, the angle-sum
 /// formulas sin a + (sin a (cos d - 1) + cos a sin d) and likewise for cos, sin d and cos d - 1 by their
 /// Taylor series to d^7 and d^8 (the first term left out is below 1e-19 for |d| <= 2^-5). Within a few

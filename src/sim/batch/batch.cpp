@@ -151,6 +151,30 @@ PlantState<L> integrate(Method method, const VehicleParams<L>& v, const RotorAll
   return y;
 }
 
+/// x plus each live drone's sensor noise (SensorModel::measure's numbers to rounding), into measured: the
+/// uniforms from each drone's own stream, Box-Muller for the group's drones at once in lanes.
+void measure_lanes(std::optional<SensorModel> (&noise)[W], M live, int n, const PlantState<L>& x,
+                   PlantState<L>& measured) {
+  double u[W][12], normal[W][12];
+  for (int i = 0; i < W; ++i) {
+    if (i < n && noise[i] && live[i]) noise[i]->draw_uniforms(u[i]);
+    else std::fill(u[i], u[i] + 12, 0.5);  // a lane without noise: any uniforms, its numbers unused
+  }
+  for (int p = 0; p < 6; ++p) {
+    L a, b, first, second;
+    for (int i = 0; i < W; ++i) a.set(i, u[i][2 * p]), b.set(i, u[i][2 * p + 1]);
+    box_muller(a, b, first, second);
+    for (int i = 0; i < W; ++i) normal[i][2 * p] = first[i], normal[i][2 * p + 1] = second[i];
+  }
+  measured = x;
+  for (int i = 0; i < n; ++i)
+    if (noise[i] && live[i]) {
+      PlantState<double> m;
+      noise[i]->add_noise(get_lane(x, i), normal[i], m);
+      set_lane(measured, i, m);
+    }
+}
+
 /// Every summary metric, accumulated lane-wise as MetricsAccumulator::on_sample does (metrics.cpp, the
 /// same operations in the same order: equal to it but for the rounding of the norms' sums), the samples
 /// of a drone that stopped left out by `live`. "None" of a time is -1 (a sample's t is never negative).
@@ -453,13 +477,7 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
     const ReferenceSample<L> ref = helix.sample(L(t));
     const PlantState<L>* given = &x;
     if (any_noise) {
-      measured = x;
-      for (int i = 0; i < n; ++i)
-        if (noise[i] && live[i]) {
-          PlantState<double> m;
-          noise[i]->measure(get_lane(x, i), m);
-          set_lane(measured, i, m);
-        }
+      measure_lanes(noise, live, n, x, measured);
       given = &measured;
     }
     const M ok = pair.update(ref, *given, L(dt));

@@ -90,19 +90,6 @@ void Mt19937_64::uniforms(double* out, int count) noexcept {
   for (; i < count; ++i) out[i] = double((*this)() >> 11) * 0x1p-53;
 }
 
-namespace {
-
-/// Box-Muller on two uniforms u, v of [0, 1): the cosine branch into first, the sine branch into second.
-inline void box_muller(double u, double v, double& first, double& second) noexcept {
-  const double u1 = 1 - u;  // (0, 1]: log(u1) is finite
-  const double radius = std::sqrt(-2 * std::log(u1));
-  const double angle = 2 * pi<double>() * v;
-  first = radius * std::cos(angle);
-  second = radius * std::sin(angle);
-}
-
-}  // namespace
-
 void NormalSource::pair(double& first, double& second) noexcept {
   const double u = uniform();
   const double v = uniform();

@@ -7,7 +7,9 @@
 
 #include <bioquad/types.hpp>
 
+#include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 namespace bioquad::sim {
 
@@ -41,6 +43,26 @@ class Mt19937_64 {
   int next_ = n;  ///< index of the next word of x_ to temper; n: regenerate first
 };
 
+/// Box-Muller on two uniforms u, v of [0, 1): sqrt(-2 log(1 - u)) times cos(2 pi v) into first and
+/// sin(2 pi v) into second. For float and double with the C library's functions; for lanes (lane.hpp:
+/// the batched engine, many drones' numbers at once) with the lanes' log and one sincos, the same numbers
+/// to their rounding.
+template <typename S> void box_muller(S u, S v, S& first, S& second) noexcept {
+  using std::log;
+  using std::sqrt;
+  const S u1 = S(1) - u;  // (0, 1]: log(u1) is finite
+  const S radius = sqrt(S(-2) * log(u1));
+  const S angle = S(2 * pi<double>()) * v;
+  if constexpr (std::is_floating_point_v<S>) {
+    first = radius * std::cos(angle);
+    second = radius * std::sin(angle);
+  } else {
+    const auto trig = sincos(angle);
+    first = radius * trig.cos;
+    second = radius * trig.sin;
+  }
+}
+
 class NormalSource {
  public:
   explicit NormalSource(std::uint64_t seed) noexcept : engine_(seed) {}
@@ -64,6 +86,10 @@ class NormalSource {
   }
   /// The next `count` numbers into out: the numbers `count` calls of next() give, in their order.
   void fill(double* out, int count) noexcept;
+  /// The uniforms (u, v) of the next `pairs` Box-Muller pairs, in their order: box_muller() of each pair
+  /// gives the numbers fill(out, 2 pairs) would, when no spare number is held (a source only ever filled
+  /// by even counts never holds one).
+  void pair_uniforms(double* out, int pairs) noexcept { engine_.uniforms(out, 2 * pairs); }
 
  private:
   /// Uniform on [0, 1): the top 53 bits of one engine output.
