@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <bioquad/sim/batch.hpp>
+#include <bioquad/sim/lane_streams.hpp>
 #include <bioquad/sim/summary.hpp>
 
 #include <algorithm>
@@ -114,6 +115,24 @@ TEST(Batch, DisturbanceStepsOnTheControlGridAreTheSingleDroneSimulators) {
   // and a step between two samples is refused (the engine holds inputs over whole periods)
   flights[0].disturbance.force_W.steps[0].t_s = 20.0004;
   EXPECT_TRUE(batch_unsupported(flights[0]).has_value());
+}
+
+TEST(Batch, LaneStreamsAreEachDronesMersenneTwisterBitForBit) {
+  // GIVEN four seeds, one per lane (0 and 2^64 - 1 among them), and the scalar engine of each
+  const std::uint64_t seeds[4] = {0, 1, 5489, ~std::uint64_t(0)};
+  LaneMt19937_64<4> lanes;
+  std::vector<Mt19937_64> scalar;
+  for (int i = 0; i < 4; ++i) lanes.seed(i, seeds[i]), scalar.emplace_back(seeds[i]);
+  // WHEN both give three regenerations' worth of uniforms
+  for (int k = 0; k < 3 * Mt19937_64::n + 7; ++k) {
+    const Lane<double, 4> u = lanes.uniform();
+    for (int i = 0; i < 4; ++i) {
+      double want;
+      scalar[std::size_t(i)].uniforms(&want, 1);
+      // THEN each lane's number is its own engine's, bit for bit
+      ASSERT_EQ(u[i], want) << "lane " << i << ", number " << k;
+    }
+  }
 }
 
 TEST(Batch, EachDroneHasItsOwnNoiseStreamTheSingleDroneSimulatorsOne) {

@@ -2,6 +2,7 @@
 // Lane<double, 4> (lane.hpp, lane_pair.hpp), classical RK4 at a fixed step, threads over the groups.
 #include <bioquad/sim/batch.hpp>
 
+#include <bioquad/sim/lane_streams.hpp>
 #include <bioquad/sim/safety_limits.hpp>
 #include <bioquad/sim/sensor_noise.hpp>
 
@@ -151,29 +152,39 @@ PlantState<L> integrate(Method method, const VehicleParams<L>& v, const RotorAll
   return y;
 }
 
-/// x plus each live drone's sensor noise (SensorModel::measure's numbers to rounding), into measured: the
-/// uniforms from each drone's own stream, Box-Muller for the group's drones at once in lanes.
-void measure_lanes(std::optional<SensorModel> (&noise)[W], M live, int n, const PlantState<L>& x,
-                   PlantState<L>& measured) {
-  double u[W][12], normal[W][12];
-  for (int i = 0; i < W; ++i) {
-    if (i < n && noise[i] && live[i]) noise[i]->draw_uniforms(u[i]);
-    else std::fill(u[i], u[i] + 12, 0.5);  // a lane without noise: any uniforms, its numbers unused
+/// The group's sensor noise: each drone's standard deviations and its stream (its SensorModel's:
+/// Mt19937_64 of its seed, bit for bit), in lanes.
+struct LaneNoise {
+  LaneMt19937_64<W> streams;
+  struct Sigma {
+    Vec3<L> position_m = Vec3<L>::Zero(), velocity_mps = Vec3<L>::Zero(), attitude_rad = Vec3<L>::Zero(),
+            rate_radps = Vec3<L>::Zero();
+  } sigma;
+  M noisy = false;
+
+  void set(int i, const SensorNoise& s) {
+    streams.seed(i, s.seed);
+    set_lane(sigma.position_m, i, s.position_m);
+    set_lane(sigma.velocity_mps, i, s.velocity_mps);
+    set_lane(sigma.attitude_rad, i, s.attitude_rad);
+    set_lane(sigma.rate_radps, i, s.rate_radps);
+    noisy.set(i, true);
   }
-  for (int p = 0; p < 6; ++p) {
-    L a, b, first, second;
-    for (int i = 0; i < W; ++i) a.set(i, u[i][2 * p]), b.set(i, u[i][2 * p + 1]);
-    box_muller(a, b, first, second);
-    for (int i = 0; i < W; ++i) normal[i][2 * p] = first[i], normal[i][2 * p + 1] = second[i];
-  }
-  measured = x;
-  for (int i = 0; i < n; ++i)
-    if (noise[i] && live[i]) {
-      PlantState<double> m;
-      noise[i]->add_noise(get_lane(x, i), normal[i], m);
-      set_lane(measured, i, m);
+  /// x plus each live noisy drone's noise into measured (x elsewhere): SensorModel::measure's numbers, its
+  /// uniforms bit for bit and its Box-Muller normals to the rounding of the lanes' log and sincos.
+  void measure(M live, const PlantState<L>& x, PlantState<L>& measured) {
+    L normal[12];
+    for (int p = 0; p < 6; ++p) {
+      const L u = streams.uniform(), v = streams.uniform();
+      box_muller(u, v, normal[2 * p], normal[2 * p + 1]);
     }
-}
+    PlantState<L> m;
+    add_sensor_noise(x, sigma, normal, m);
+    const M use = noisy && live;
+    measured = {select(use, m.p_W, x.p_W), select(use, m.v_W, x.v_W), select(use, m.euler, x.euler),
+                select(use, m.w_B, x.w_B)};
+  }
+};
 
 /// Every summary metric, accumulated lane-wise as MetricsAccumulator::on_sample does (metrics.cpp, the
 /// same operations in the same order: equal to it but for the rounding of the norms' sums), the samples
@@ -391,7 +402,7 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
   PlantState<L> x, x0;
   Helix<L> helix;
   Vec3<L> dv, dtau;
-  std::optional<SensorModel> noise[W];
+  LaneNoise noise;
   std::optional<SaturationTimer> saturation[W];
   HeldSteps force_steps[W], torque_steps[W];
   bool any_noise = false, any_steps = false;
@@ -409,7 +420,7 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
     set_lane(dv, i, s.disturbance.force_W.constant);
     set_lane(dtau, i, s.disturbance.torque_B.constant);
     if (i < n && s.noise) {
-      noise[i].emplace(s.noise);
+      noise.set(i, *s.noise);
       any_noise = true;
     }
     if (i < n && s.limits.saturation_max_s) saturation[i].emplace(s);
@@ -477,7 +488,7 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
     const ReferenceSample<L> ref = helix.sample(L(t));
     const PlantState<L>* given = &x;
     if (any_noise) {
-      measure_lanes(noise, live, n, x, measured);
+      noise.measure(live, x, measured);
       given = &measured;
     }
     const M ok = pair.update(ref, *given, L(dt));

@@ -29,6 +29,8 @@ class Mt19937_64 {
   /// The next `count` outputs as uniforms on [0, 1), each double(output >> 11) * 2^-53 (the top 53 bits).
   void uniforms(double* out, int count) noexcept;
 
+  /// The n words of the state (the seeded words until the first output).
+  const std::uint64_t* state() const noexcept { return x_; }
   static constexpr std::uint64_t temper(std::uint64_t z) noexcept {
     z ^= (z >> 29) & 0x5555555555555555ULL;
     z ^= (z << 17) & 0x71d67fffeda60000ULL;
@@ -86,10 +88,6 @@ class NormalSource {
   }
   /// The next `count` numbers into out: the numbers `count` calls of next() give, in their order.
   void fill(double* out, int count) noexcept;
-  /// The uniforms (u, v) of the next `pairs` Box-Muller pairs, in their order: box_muller() of each pair
-  /// gives the numbers fill(out, 2 pairs) would, when no spare number is held (a source only ever filled
-  /// by even counts never holds one).
-  void pair_uniforms(double* out, int pairs) noexcept { engine_.uniforms(out, 2 * pairs); }
 
  private:
   /// Uniform on [0, 1): the top 53 bits of one engine output.
