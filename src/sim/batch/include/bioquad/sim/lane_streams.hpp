@@ -14,9 +14,7 @@ namespace bioquad::sim {
 
 template <int W> class LaneMt19937_64 {
   /// W values of T in one GCC vector (T a template parameter: GCC sizes a vector of a dependent type only).
-  template <typename T> struct VectorOf {
-    typedef T type __attribute__((vector_size(W * sizeof(T))));
-  };
+  template <typename T> struct VectorOf { typedef T type __attribute__((vector_size(W * sizeof(T)))); };
 
  public:
   static constexpr int n = Mt19937_64::n, m = Mt19937_64::m;
@@ -44,7 +42,7 @@ template <int W> class LaneMt19937_64 {
     const Words v = z >> 11;
     // v < 2^53 as hi 2^32 + lo, each part exact in a double by its exponent bias, the sum exact too
     const Doubles lo = Doubles((v & std::uint64_t(0xffffffffULL)) | std::uint64_t(0x4330000000000000ULL));  // 2^52
-    const Doubles hi = Doubles((v >> 32) | std::uint64_t(0x4530000000000000ULL));                          // 2^84
+    const Doubles hi = Doubles((v >> 32) | std::uint64_t(0x4530000000000000ULL));                           // 2^84
     return Lane<double, W>(((hi - (0x1p84 + 0x1p52)) + lo) * 0x1p-53);
   }
 
