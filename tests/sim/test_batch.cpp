@@ -135,6 +135,176 @@ TEST(Batch, LaneStreamsAreEachDronesMersenneTwisterBitForBit) {
   }
 }
 
+/// The robustness campaign's plant (docs/campaign.md): motor lag and a 1-cos force gust, each drone with its
+/// own time constant (10 to 50 ms), initial rotor speeds and gust (peak, duration, a start between two
+/// samples), every third also a torque sinusoid, on sweep()'s flights with [P]'s disturbance staircase.
+std::vector<Scenario> lagged(int n, std::uint64_t seed, double seconds = 6) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<Scenario> flights = sweep(n, seed);
+  for (int i = 0; i < n; ++i) {
+    Scenario& s = flights[std::size_t(i)];
+    s.duration_s = seconds;
+    s.disturbance.force_W.steps = {{2.0, Vec3<double>(0.2, 0.2, 0.15)}};
+    MotorLag m;
+    m.time_constant_s = 0.01 * std::pow(5.0, double(i) / double(std::max(n - 1, 1)));
+    m.initial_speed_radps = Vec4<double>(390.3 + 30 * u(rng), 390.3 + 30 * u(rng), 390.3, 390.3 + 30 * u(rng));
+    s.motor = m;
+    const double start = 1.0 + 0.6 * i + 0.00037;  // between two 1 kHz samples
+    s.disturbance.force_W.gusts = {{start, 1.0 + 0.5 * u(rng), Vec3<double>(0.4 * u(rng), 0.4 * u(rng), 0.3 * u(rng))}};
+    if (i % 3 == 0) s.disturbance.torque_B.sinusoids = {{Vec3<double>(2e-4, -1e-4, 5e-5), 1.7, 0.3 * i}};
+  }
+  return flights;
+}
+
+/// Every summary metric of got against want to `bound` relative; the largest relative difference.
+double expect_metrics_near(const Metrics& got, const Metrics& want, double bound, const std::string& what) {
+  double worst = 0;
+  for (const MetricField& m : summary_metrics()) {
+    const std::optional<double> a = m.of(got), b = m.of(want);
+    EXPECT_EQ(a.has_value(), b.has_value()) << what << ": " << m.key;
+    if (!a || !b) continue;
+    EXPECT_LE(relative(*a, *b), bound) << what << ": " << m.key << " " << *a << " against " << *b;
+    worst = std::max(worst, relative(*a, *b));
+  }
+  return worst;
+}
+
+TEST(Batch, MotorLagAndGustsAreTheSingleDroneSimulatorsPerDrone) {
+  // GIVEN 7 converging flights with motor lag, a gust and the staircase (two lane groups), one of which
+  // (flight 5) meets a strong gust that takes it past a tracking limit in the middle of the flight
+  std::vector<Scenario> flights = lagged(7, 41);
+  flights[5].disturbance.force_W.gusts[0].peak = Vec3<double>(3, -3, 0);
+  flights[5].limits.tracking_error_max_m = 8.5;
+  const std::vector<BatchRun> runs = run_batch(flights);
+  double worst = 0;
+  for (std::size_t i = 0; i < flights.size(); ++i) {
+    const Single want = single(flights[i]);
+    const BatchRun& got = runs[i];
+    // THEN each drone stops where the single-drone simulator stops it, with its cause and samples
+    ASSERT_EQ(got.result.status, want.result.status) << i << ": " << got.result.fault << " / " << want.result.fault;
+    EXPECT_EQ(got.result.cause, want.result.cause) << i;
+    EXPECT_EQ(got.result.t_end_s, want.result.t_end_s) << i;
+    EXPECT_EQ(got.metrics.samples, want.metrics.samples) << i;
+    // and every summary metric agrees to docs/batch.md's 1e-9 relative
+    worst = std::max(worst, expect_metrics_near(got.metrics, want.metrics, 1e-9, "flight " + std::to_string(i)));
+  }
+  EXPECT_EQ(runs[5].result.status, RunStatus::fault);
+  EXPECT_EQ(runs[5].result.cause, Fault::tracking_error);
+  EXPECT_GT(runs[5].result.fault_t_s, flights[5].disturbance.force_W.gusts[0].t_s);
+  for (std::size_t i : {0, 1, 2, 3, 4, 6}) EXPECT_EQ(runs[i].result.status, RunStatus::complete) << i;
+  std::printf("motor lag and gusts: largest relative difference of a metric: %.3g\n", worst);
+}
+
+/// The largest relative change of a's summary metrics in b.
+double largest_change(const Metrics& a, const Metrics& b) {
+  double worst = 0;
+  for (const MetricField& m : summary_metrics()) {
+    const std::optional<double> x = m.of(a), y = m.of(b);
+    if (x && y) worst = std::max(worst, relative(*y, *x));
+  }
+  return worst;
+}
+
+TEST(Batch, TheLiteralBsmcPairsAt5kHzWithMotorLagAndGustsAreTheSingleDroneSimulatorsWhereTheyConverge) {
+  // GIVEN cb-bsmc and bb-bsmc at 5 kHz (the literal BSMC's stable rates: paper-notes C11) on [P]'s vehicle
+  // and start, with motor lags of 5 to 50 ms and lagged()'s gusts, sinusoids and staircase. With a slow motor
+  // these pairs ride the rotor limits at first, and a flight may then not be a converging one: the
+  // single-drone simulator's own metrics move by up to 1e-2 relative when one initial rotor speed moves by
+  // one ulp. That sensitivity, measured on the single-drone simulator, decides which flights the bound is for.
+  int converging = 0, sensitive = 0;
+  for (PositionLaw position : {PositionLaw::conventional_backstepping, PositionLaw::bio_backstepping}) {
+    std::vector<Scenario> flights = lagged(4, 53, 4);
+    const double time_constant_s[] = {0.005, 0.0075, 0.01, 0.05};
+    for (Scenario& s : flights) {
+      const Scenario base = plain(4);
+      s.motor->time_constant_s = time_constant_s[&s - flights.data()];
+      s.kind = {position, RateLaw::bio_sliding_mode, AttitudeLaw::euler_angle_loop};
+      s.control_rate_hz = 5000;
+      s.vehicle = base.vehicle;
+      s.controller = base.controller;
+      s.initial_state = base.initial_state;
+      s.disturbance.force_W.constant.setZero();
+      s.motor->initial_speed_radps.setConstant(390.3);  // gusty_helix.toml's: about hover
+    }
+    const std::vector<BatchRun> runs = run_batch(flights);
+    for (std::size_t i = 0; i < flights.size(); ++i) {
+      const Single want = single(flights[i]);
+      Scenario nudged = flights[i];
+      nudged.motor->initial_speed_radps[0] = std::nextafter(390.3, 400.0);
+      const double own = largest_change(want.metrics, single(nudged).metrics);
+      std::printf(
+          "%s flight %zu: one ulp moves the single-drone simulator's metrics by %.3g, the batched "
+          "engine differs by %.3g\n",
+          position == PositionLaw::bio_backstepping ? "bb-bsmc" : "cb-bsmc", i, own,
+          largest_change(want.metrics, runs[i].metrics));
+      if (own > 1e-10) {
+        ++sensitive;
+        continue;
+      }
+      // THEN on every converging flight each metric is the single-drone simulator's to the bound
+      ++converging;
+      ASSERT_EQ(runs[i].result.status, want.result.status) << i;
+      expect_metrics_near(runs[i].metrics, want.metrics, 1e-9, "flight " + std::to_string(i));
+    }
+  }
+  EXPECT_GE(converging, 2);
+  EXPECT_GE(sensitive, 1);  // the case the comment above describes exists
+}
+
+TEST(Batch, TheLagAndTheGustAreEachDronesOwn) {
+  // GIVEN the lagged flights, flown together, each alone, and with one drone's lag or gust changed
+  const std::vector<Scenario> flights = lagged(4, 43);
+  const std::vector<BatchRun> together = run_batch(flights);
+  // THEN a drone flies the same beside any neighbours, bit for bit
+  for (std::size_t i = 0; i < flights.size(); ++i) {
+    const BatchRun alone = run_batch({flights[i]})[0];
+    EXPECT_EQ(alone.metrics.rms_position_error_m, together[i].metrics.rms_position_error_m) << i;
+    EXPECT_EQ(alone.metrics.mean_rotor_power_W, together[i].metrics.mean_rotor_power_W) << i;
+  }
+  // and the lag and the gust reach its flight, and only its own: without its lag, with its gust 1 ms later,
+  // or without its sinusoid, drone 0's metrics move far beyond the bound (to the single-drone simulator's,
+  // to the bound, as before), the others' not at all
+  for (int change = 0; change < 3; ++change) {
+    std::vector<Scenario> changed = flights;
+    if (change == 0) changed[0].motor.reset();
+    if (change == 1) changed[0].disturbance.force_W.gusts[0].t_s += 1e-3;
+    if (change == 2) changed[0].disturbance.torque_B.sinusoids.clear();
+    const std::vector<BatchRun> runs = run_batch(changed);
+    const Single want = single(changed[0]);
+    expect_metrics_near(runs[0].metrics, want.metrics, 1e-9, "changed " + std::to_string(change));
+    EXPECT_GT(relative(runs[0].metrics.rms_position_error_m, together[0].metrics.rms_position_error_m), 1e-7) << change;
+    for (std::size_t i = 1; i < flights.size(); ++i)
+      EXPECT_EQ(runs[i].metrics.rms_position_error_m, together[i].metrics.rms_position_error_m) << change;
+  }
+}
+
+TEST(Batch, MotorLagAndGustsByDopri5AreTheAdaptiveDopri5sToItsTolerance) {
+  // GIVEN lagged flights integrated by dopri5 (the batched engine at a fixed step, the single-drone
+  // simulator with its error control at the default tolerances)
+  std::vector<Scenario> flights = lagged(4, 47);
+  for (Scenario& s : flights) {
+    s.method = Method::dopri5;
+    s.rtol = default_rtol;
+    s.atol = default_atol;
+  }
+  const std::vector<BatchRun> runs = run_batch(flights);
+  const std::vector<BatchRun> by_rk4 = run_batch(lagged(4, 47));
+  double worst = 0;
+  for (std::size_t i = 0; i < flights.size(); ++i) {
+    const Single want = single(flights[i]);
+    ASSERT_EQ(runs[i].result.status, RunStatus::complete);
+    // THEN the metrics agree to 1e-7 relative, as without lag (the Dopri5AtAFixedStep test's bound)
+    for (double Metrics::*m :
+         {&Metrics::rms_position_error_m, &Metrics::torque_effort_N2m2s, &Metrics::mean_rotor_power_W}) {
+      EXPECT_LE(relative(runs[i].metrics.*m, want.metrics.*m), 1e-7) << i;
+      worst = std::max(worst, relative(runs[i].metrics.*m, want.metrics.*m));
+    }
+    EXPECT_NE(runs[i].metrics.torque_effort_N2m2s, by_rk4[i].metrics.torque_effort_N2m2s);
+  }
+  std::printf("dopri5 with motor lag and gusts: largest relative difference of a metric: %.3g\n", worst);
+}
+
 TEST(Batch, EachDroneHasItsOwnNoiseStreamTheSingleDroneSimulatorsOne) {
   // GIVEN flights with sensor noise, each with its own seed, and one without
   std::vector<Scenario> flights = sweep(5, 3);
@@ -273,6 +443,24 @@ TEST(BatchEnv, StepsEveryDroneAndAutoresetsAtTheNextStep) {
   EXPECT_NEAR(env.observations()[1], -8.0f, 1e-6f);
   EXPECT_NEAR(env.observations()[2], 0.0f, 1e-6f);
   EXPECT_GT(env.times()[1], 0.0);  // the others went on
+}
+
+TEST(BatchEnv, RefusesMotorLagAndTheDisturbancesSmoothTerms) {
+  // GIVEN scenarios run_batch flies but the environment does not (it flies the rotor speeds it is given,
+  // under constant disturbances): motor lag, a gust, a sinusoid
+  std::vector<Scenario> refused = lagged(3, 1, 1);
+  for (Scenario& s : refused) s.disturbance.force_W.steps.clear();
+  refused[1].motor.reset();
+  refused[2].motor.reset();
+  refused[2].disturbance.force_W.gusts.clear();
+  refused[2].disturbance.torque_B.sinusoids = {{Vec3<double>(1e-4, 0, 0), 1, 0}};
+  for (const Scenario& s : refused) {
+    EXPECT_FALSE(batch_unsupported(s).has_value());
+    EXPECT_THROW(BatchEnv(s, 2, {}), std::invalid_argument);
+  }
+  // and without them it flies the same scenario
+  refused[2].disturbance.torque_B.sinusoids.clear();
+  EXPECT_NO_THROW(BatchEnv(refused[2], 2, {}));
 }
 
 }  // namespace

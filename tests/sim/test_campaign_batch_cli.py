@@ -51,6 +51,12 @@ max = 0.01
 # docs/batch.md: the batched engine's metrics equal the single-drone simulator's to 1e-9 relative.
 BOUND = 1e-9
 
+# The robustness campaign (docs/campaign.md) and its slice, shard 1/500 (scripts/bench_batch.sh's): every
+# pair of bioquad_sim --list on the gusty helix with motor lag, noise and a varied gust. In the test it is
+# flown for 3 s with the gust moved into them (it starts in [0.5, 2] s instead of [21, 26] s).
+ROBUSTNESS = Path(__file__).resolve().parents[2] / "examples" / "campaigns" / "robustness.toml"
+PAIRS = {f"{p}-{r}" for p in ("cb", "bb") for r in ("smc", "sat", "bsmc", "fbsmc")}  # [P]'s: the batched engine's
+
 
 def table(path):
     lines = [l for l in Path(path).read_text().splitlines() if not l.startswith("#")]
@@ -117,6 +123,60 @@ class BatchCampaignCli(CampaignCliCase):
         for pair in ("bb-fbsmc", "cb-sat"):
             self.assertIn((pair, "fault"), statuses)
             self.assertIn((pair, "complete"), statuses)
+
+    def test_robustness_slice_rows_equal_the_scalar_engines(self):
+        text = ROBUSTNESS.read_text()
+        self.assertIn("min = 21\nmax = 26", text)
+        spec = self.dir / "robustness.toml"
+        spec.write_text(text.replace('scenario = "gusty_helix.toml"', f'scenario = "{ROBUSTNESS.parent / "gusty_helix.toml"}"')
+                        .replace("flights = 1000\n", "flights = 1000\nduration_s = 3\n")
+                        .replace("min = 21\nmax = 26", "min = 0.5\nmax = 2"))
+        scalar, batch = self.dir / "scalar.csv", self.dir / "batch.csv"
+        self.campaign(spec, "--shard", "1/500", "--threads", "2", "--out", scalar, "--trajectories", "all")
+        self.campaign(spec, "--shard", "1/500", "--threads", "2", "--engine", "batch", "--out", batch,
+                      "--trajectories", "all")
+        s, b = table(scalar), table(batch)
+        self.assertEqual(s.keys(), b.keys())
+        self.assertEqual(len(s), 38)  # flights 0 and 1 of each of the 19 pairs
+        for key, row in b.items():
+            # each row says which engine flew it: the batched engine [P]'s pairs, the simulator the others
+            engine = row.pop("engine")
+            self.assertEqual(engine, "batch" if key[1] in PAIRS else "scalar", key)
+            if engine == "scalar":
+                self.assertEqual(row, s[key], key)
+                continue
+            # The literal BSMC pairs at 5 kHz are not converging flights here: they start 8 m off and ride
+            # the rotor limits, where one ulp moves the single-drone simulator's own metrics by 1e-3
+            # (test_batch, TheLiteralBsmcPairsAt5kHz...): the same samples and outcome, no bound on the numbers.
+            literal = key[1] in ("cb-bsmc", "bb-bsmc")
+            for col, want in s[key].items():
+                got = row[col]
+                if col in ("controller", "reason", "status", "pass", "fault_cause", "samples", "noise_seed") or want == "":
+                    self.assertEqual(got, want, (key, col))
+                elif not literal:
+                    x, y = float(want), float(got)
+                    self.assertLessEqual(abs(x - y), BOUND * max(abs(x), 1e-12), (key, col, want, got))
+            if literal:
+                continue
+            # and its trajectory: the plant's rotor speeds (the lag's states) and the disturbances as the plant
+            # is given them (the gust at each sample), as the simulator writes them
+            name = f"flight{key[0]}_{key[1]}.csv"
+            a = (self.dir / "scalar.csv.trajectories" / name).read_text().splitlines()
+            t = (self.dir / "batch.csv.trajectories" / name).read_text().splitlines()
+            self.assertEqual(len(a), len(t), name)
+            header = next(l for l in a if l.startswith("t,")).split(",")
+            columns = [header.index(c) for c in ("w1", "w2", "w3", "w4", "dv_x", "dv_y", "dv_z")]
+            gust = 0.0
+            for la, lt in zip(a, t):
+                if not la[:1].isdigit():
+                    continue
+                x, y = la.split(","), lt.split(",")
+                for j in columns:
+                    self.assertTrue(math.isclose(float(x[j]), float(y[j]), rel_tol=1e-6, abs_tol=1e-9),
+                                    (name, header[j], x[0], x[j], y[j]))
+                gust = max(gust, abs(float(x[header.index("dv_x")])))
+            if row["status"] == "complete":
+                self.assertGreater(gust, 1e-3, name)  # the gust is in the flight
 
     def test_trajectories_of_failed_flights(self):
         for engine in ("scalar", "batch"):

@@ -6,7 +6,7 @@
 
 #include "../../src/sim/flight/held_disturbance.hpp"
 #include "../../src/sim/flight/plant_model.hpp"
-#include "../../src/sim/flight/smooth_disturbance.hpp"
+#include <bioquad/sim/smooth_disturbance.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -5,6 +5,7 @@
 #include <bioquad/sim/lane_streams.hpp>
 #include <bioquad/sim/safety_limits.hpp>
 #include <bioquad/sim/sensor_noise.hpp>
+#include <bioquad/sim/smooth_disturbance.hpp>
 
 #include <bioquad/lane_pair.hpp>
 #include <bioquad/sim/text.hpp>
@@ -36,10 +37,9 @@ double merge_tolerance_s(double t, double rate) {
   return std::max(1e-9 / rate, 16 * std::numeric_limits<double>::epsilon() * std::abs(t));
 }
 
-/// Constant, or steps at control samples only (held over whole control periods, as the single-drone
-/// simulator merges them into the sample).
+/// Steps at control samples only (held over whole control periods, as the single-drone simulator merges
+/// them into the sample); the smooth terms are evaluated inside the integrator (LaneSmooth).
 bool held_on_samples(const Disturbance& d, double rate) {
-  if (!d.sinusoids.empty() || !d.gusts.empty()) return false;
   for (const DisturbanceStep& step : d.steps) {
     const double k = std::round(step.t_s * rate);
     if (!(std::abs(step.t_s - k / rate) <= merge_tolerance_s(k / rate, rate))) return false;
@@ -70,7 +70,7 @@ struct HeldSteps {
 /// Drones that can share a lane group: one pair, rate, length, step and code paths.
 bool same_group(const Scenario& a, const Scenario& b) {
   return a.kind == b.kind && a.method == b.method && a.control_rate_hz == b.control_rate_hz &&
-         a.duration_s == b.duration_s && a.substeps == b.substeps &&
+         a.duration_s == b.duration_s && a.substeps == b.substeps && a.motor.has_value() == b.motor.has_value() &&
          same_paths(a.controller.position, b.controller.position) && same_paths(a.controller.angle, b.controller.angle);
 }
 
@@ -185,6 +185,118 @@ struct LaneNoise {
                 select(use, m.w_B, x.w_B)};
   }
 };
+
+/// The smooth parts of a lane group's disturbances (sinusoids and 1-cos gusts), per drone: continuous in t,
+/// evaluated at every stage of the integrator as the single-drone simulator's right-hand side evaluates
+/// them (SmoothDisturbance: Disturbance::smooth_at, the same numbers), added to the held parts.
+struct LaneSmooth {
+  /// empty where that disturbance of the drone has no smooth term
+  std::optional<SmoothDisturbance> force[W], torque[W];
+  /// [from_s, until_s): where any drone's smooth terms can be non-zero (empty: nowhere)
+  double from_s = std::numeric_limits<double>::infinity(), until_s = -from_s;
+  void set(int i, const Disturbances& d) {
+    const auto take = [&](std::optional<SmoothDisturbance>& into, const Disturbance& di) {
+      if (di.sinusoids.empty() && di.gusts.empty()) return;
+      into.emplace(di);
+      from_s = std::min(from_s, into->from_s());
+      until_s = std::max(until_s, into->until_s());
+    };
+    take(force[i], d.force_W);
+    take(torque[i], d.torque_B);
+  }
+  /// False when no drone's smooth term can act in [t0, t1] (each at() is then zero there).
+  bool acts_within(double t0, double t1) const noexcept { return t1 >= from_s && t0 < until_s; }
+  /// u's held disturbances plus every drone's smooth terms at t (the single-drone simulator's order).
+  void add_at(double t, PlantInput<L>& u) const noexcept {
+    for (int i = 0; i < W; ++i) {
+      if (force[i]) set_lane(u.dv_W, i, Vec3<double>(get_lane(u.dv_W, i) + force[i]->at(t)));
+      if (torque[i]) set_lane(u.M_d_B, i, Vec3<double>(get_lane(u.M_d_B, i) + torque[i]->at(t)));
+    }
+  }
+};
+
+/// A lane group's plant over one control period with what integrate() leaves out, per drone as the
+/// single-drone simulator's PlantModel::derivative<Lag> (plant_model.hpp): with motor lag (Lag) the rotor
+/// speeds as four more states, dw_i/dt = (w_cmd,i - w_i) / tau, whose wrench drives [P] Eq. (1)-(4); and the
+/// smooth disturbance terms at the stage's t (smooth: null when none acts in the period).
+template <bool Lag> struct LaneSegment {
+  static constexpr int size = 12 + (Lag ? 4 : 0);
+  using Vec = Eigen::Matrix<L, size, 1>;
+  const VehicleParams<L>& v;
+  const RotorAllocation<L>& mixer;
+  const PlantInput<L>& held;    ///< the command (what the rotors follow with lag) and the held disturbances
+  const Wrench<L> held_wrench;  ///< without lag: the rotors' wrench of the held command, Eq. (4)
+  const L& tau;                 ///< with lag: each drone's motor time constant [s]
+  const LaneSmooth* smooth;
+
+  Vec f(double t, const Vec& y) const noexcept {
+    PlantInput<L> u = held;
+    if (smooth) smooth->add_at(t, u);
+    const PlantState<L> x = PlantState<L>::unpack(y.template head<12>());
+    Vec dy;
+    if constexpr (Lag) {
+      const Vec4<L> w = y.template tail<4>();
+      // the scenario's motor lag (docs/scenarios.md, [motor]): first order towards the held command
+      dy.template tail<4>() = (held.rotor_speed_radps - w) / tau;
+      u.rotor_speed_radps = w;
+      dy.template head<12>() = derivative(v, mixer.wrench(w), x, u).pack();
+    } else {
+      dy = derivative(v, held_wrench, x, u).pack();
+    }
+    return dy;
+  }
+
+  /// Classical RK4 as the single-drone simulator's (runge_kutta.cpp: the same stage times and sums), or
+  /// Dormand-Prince 5 at the same fixed step (dopri5_step's tableau), over [t0, t1] in `steps` steps.
+  Vec integrate(Method method, Vec y, double t0, double t1, int steps) const noexcept {
+    const double h = (t1 - t0) / double(steps);
+    const auto c = [](double a) { return L(a); };
+    for (int i = 0; i < steps; ++i) {
+      const double t = i == 0 ? t0 : t0 + double(i) * h;
+      const double t_end = i + 1 == steps ? t1 : t + h;
+      if (method == Method::dopri5) {
+        const Vec k1 = f(t, y);
+        const Vec k2 = f(t + h / 5, y + c(h * (1.0 / 5)) * k1);
+        const Vec k3 = f(t + h * (3.0 / 10), y + c(h * (3.0 / 40)) * k1 + c(h * (9.0 / 40)) * k2);
+        const Vec k4 =
+            f(t + h * (4.0 / 5), y + c(h * (44.0 / 45)) * k1 + c(h * (-56.0 / 15)) * k2 + c(h * (32.0 / 9)) * k3);
+        const Vec k5 = f(t + h * (8.0 / 9), y + c(h * (19372.0 / 6561)) * k1 + c(h * (-25360.0 / 2187)) * k2 +
+                                                c(h * (64448.0 / 6561)) * k3 + c(h * (-212.0 / 729)) * k4);
+        const Vec k6 =
+            f(t_end, y + c(h * (9017.0 / 3168)) * k1 + c(h * (-355.0 / 33)) * k2 + c(h * (46732.0 / 5247)) * k3 +
+                         c(h * (49.0 / 176)) * k4 + c(h * (-5103.0 / 18656)) * k5);
+        y = y + c(h * (35.0 / 384)) * k1 + c(h * (500.0 / 1113)) * k3 + c(h * (125.0 / 192)) * k4 +
+            c(h * (-2187.0 / 6784)) * k5 + c(h * (11.0 / 84)) * k6;
+      } else {
+        const Vec k1 = f(t, y);
+        const Vec k2 = f(t + h / 2, y + c(h / 2) * k1);
+        const Vec k3 = f(t + h / 2, y + c(h / 2) * k2);
+        const Vec k4 = f(t_end, y + c(h) * k3);
+        y += c(h / 6) * (k1 + c(2) * k2 + c(2) * k3 + k4);
+      }
+    }
+    return y;
+  }
+};
+
+/// One control period [t0, t1] of integrate() with motor lag (rotors: the drones' rotor speeds, the states
+/// the command in u drives; null without lag) and the smooth disturbance terms (LaneSegment).
+void integrate_continuous(Method method, const VehicleParams<L>& v, const RotorAllocation<L>& mixer, PlantState<L>& x,
+                          Vec4<L>* rotors, const L& tau, const PlantInput<L>& u, const LaneSmooth& smooth, double t0,
+                          double t1, int steps) {
+  const LaneSmooth* acting = smooth.acts_within(t0, t1) ? &smooth : nullptr;
+  if (rotors) {
+    const LaneSegment<true> segment{v, mixer, u, Wrench<L>{}, tau, acting};
+    typename LaneSegment<true>::Vec y;
+    y << x.pack(), *rotors;
+    y = segment.integrate(method, y, t0, t1, steps);
+    x = PlantState<L>::unpack(y.head<12>());
+    *rotors = y.tail<4>();
+  } else {
+    const LaneSegment<false> segment{v, mixer, u, mixer.wrench(u.rotor_speed_radps), tau, acting};
+    x = PlantState<L>::unpack(segment.integrate(method, x.pack(), t0, t1, steps));
+  }
+}
 
 /// Every summary metric, accumulated lane-wise as MetricsAccumulator::on_sample does (metrics.cpp, the
 /// same operations in the same order: equal to it but for the rounding of the norms' sums), the samples
@@ -403,6 +515,12 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
   Helix<L> helix;
   Vec3<L> dv, dtau;
   LaneNoise noise;
+  // motor lag (the same for every drone of a group: same_group): the rotor speeds as states, per drone
+  const bool lag = first.motor.has_value();
+  Vec4<L> rotors = Vec4<L>::Zero(), rotors0;
+  L tau(1);
+  LaneSmooth smooth;
+  bool any_smooth = false;
   std::optional<SaturationTimer> saturation[W];
   HeldSteps force_steps[W], torque_steps[W];
   bool any_noise = false, any_steps = false;
@@ -419,6 +537,12 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
     set_lane(helix, i, std::get<Helix<double>>(s.reference));
     set_lane(dv, i, s.disturbance.force_W.constant);
     set_lane(dtau, i, s.disturbance.torque_B.constant);
+    if (lag) {
+      set_lane(rotors, i, s.motor->initial_speed_radps);
+      tau.set(i, s.motor->time_constant_s);
+    }
+    smooth.set(i, s.disturbance);
+    any_smooth = any_smooth || smooth.force[i] || smooth.torque[i];
     if (i < n && s.noise) {
       noise.set(i, *s.noise);
       any_noise = true;
@@ -429,6 +553,7 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
     any_steps = any_steps || !s.disturbance.force_W.steps.empty() || !s.disturbance.torque_B.steps.empty();
   }
   x0 = x;
+  rotors0 = rotors;
   Pair pair;
   pair.set_params(prm);
   const RotorAllocation<L> mixer = RotorAllocation<L>::make(plant);
@@ -442,6 +567,7 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
     live.set(i, false);
     // the lane flies on from the start, finite and on the common paths, and is no longer reported
     set_lane(x, i, get_lane(x0, i));
+    set_lane(rotors, i, get_lane(rotors0, i));
     set_lane(pair.state().outer, i, PositionState<double>{});
     set_lane(pair.state().attitude.angle, i, AngleState<double>{});
     set_lane(pair.state().attitude.rate, i, RateState<double>{});
@@ -512,8 +638,12 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
         ri.psi = ref.psi[i];
         const PlantState<double> xi = get_lane(x, i), mi = get_lane(*given, i);
         const CascadeOutput<double> ui = drone_output(u, i);
-        const Vec3<double> dvi = get_lane(dv, i), dtaui = get_lane(dtau, i), wind = Vec3<double>::Zero();
-        const Vec4<double> wi = get_lane(command, i);
+        // the disturbances as the plant is given them at t, and the plant's rotor speeds (motor lag: its states)
+        Vec3<double> dvi = get_lane(dv, i), dtaui = get_lane(dtau, i);
+        if (smooth.force[i]) dvi += smooth.force[i]->at(t);
+        if (smooth.torque[i]) dtaui += smooth.torque[i]->at(t);
+        const Vec3<double> wind = Vec3<double>::Zero();
+        const Vec4<double> wi = get_lane(lag ? rotors : command, i);
         if (!observers[i]->on_sample({k, t, ri, xi, mi, ui, dvi, dtaui, wi, wind})) {
           out[i]->result.status = RunStatus::stopped;
           retire(i);
@@ -548,9 +678,14 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
     in.rotor_speed_radps = command;
     in.dv_W = dv;
     in.M_d_B = dtau;
-    x = integrate(first.method, plant, mixer, x, in, t, t1, first.substeps);
-    // the integrator's checks: a finite state, away from the Euler-angle singularity
-    const L residue = finite_residue(x.p_W) + finite_residue(x.v_W) + finite_residue(x.euler) + finite_residue(x.w_B);
+    if (lag || any_smooth)
+      integrate_continuous(first.method, plant, mixer, x, lag ? &rotors : nullptr, tau, in, smooth, t, t1,
+                           first.substeps);
+    else x = integrate(first.method, plant, mixer, x, in, t, t1, first.substeps);
+    // the integrator's checks: a finite state (with motor lag, the rotor speeds too), away from the
+    // Euler-angle singularity
+    const L residue = finite_residue(x.p_W) + finite_residue(x.v_W) + finite_residue(x.euler) + finite_residue(x.w_B) +
+                      (lag ? finite_residue(rotors) : L(0));
     const M finite = residue == L(0);
     const M near_singular = !(x.euler.y() * x.euler.y() <= L(1));
     if (!all(finite || !live) || any(near_singular && live))
@@ -616,12 +751,11 @@ std::optional<std::string> batch_unsupported(const Scenario& s) {
   if (s.loop_rates.position_rate_hz || s.loop_rates.attitude_rate_hz) return std::string("loops at their own rates");
   if (!std::holds_alternative<Helix<double>>(s.reference))
     return std::string("reference: the batched engine flies the helix");
-  if (s.motor) return std::string("motor lag");
   if (s.drag.enabled()) return std::string("drag (and so wind)");
   if (s.estimator != EstimatorKind::truth) return std::string("an on-board estimator");
   if (!held_on_samples(s.disturbance.force_W, s.control_rate_hz) ||
       !held_on_samples(s.disturbance.torque_B, s.control_rate_hz))
-    return std::string("disturbances other than constant ones and steps at control samples");
+    return std::string("disturbance steps between control samples");
   if (s.method != Method::rk4 && s.method != Method::dopri5)
     return std::string("integrator method ") + method_name(s.method) +
            ": the batched engine integrates by rk4 or dopri5";
@@ -708,8 +842,11 @@ struct BatchEnv::Impl {
     flown.loop_rates = {};
     flown.method = Method::rk4;
     if (const std::optional<std::string> why = batch_unsupported(flown)) throw std::invalid_argument(*why);
-    if (!s.disturbance.force_W.steps.empty() || !s.disturbance.torque_B.steps.empty())
-      throw std::invalid_argument("disturbance steps: the environment applies constant disturbances only");
+    if (s.motor) throw std::invalid_argument("motor lag: the environment flies the rotor speeds it is given");
+    for (const Disturbance* d : {&s.disturbance.force_W, &s.disturbance.torque_B})
+      if (!d->steps.empty() || !d->sinusoids.empty() || !d->gusts.empty())
+        throw std::invalid_argument(
+            "disturbance steps, sinusoids and gusts: the environment applies constant disturbances only");
     const ControllerParams<double> c = controller_params(s);
     for (int i = 0; i < W; ++i) {
       set_lane(plant, i, s.vehicle);

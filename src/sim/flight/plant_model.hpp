@@ -4,7 +4,7 @@
 /// state vector's layout and the right-hand side with the inputs held (zero-order hold) and the smooth
 /// disturbance terms and the wind evaluated at t. Private to src/sim.
 
-#include "smooth_disturbance.hpp"
+#include <bioquad/sim/smooth_disturbance.hpp>
 
 #include <bioquad/sim/scenario.hpp>
 

@@ -3,7 +3,7 @@
 /// A Disturbance's smooth part (sinusoids and gusts) as the right-hand side asks for it: Disturbance::smooth_at
 /// inside the window where a gust can act, and outside it the value smooth_at has there, the zero vector,
 /// without the call. The same numbers as Disturbance::smooth_at, bit for bit, at any time (test_simulator).
-/// Private to src/sim.
+/// The single-drone simulator's right-hand side (plant_model.hpp) and the batched engine's use it.
 
 #include <bioquad/sim/scenario.hpp>
 
@@ -41,6 +41,10 @@ class SmoothDisturbance {
   Vec3<double> at(double t_s) const noexcept {
     return always_ || (t_s >= from_s_ && t_s < until_s_) ? d_.smooth_at(t_s) : Vec3<double>::Zero();
   }
+  /// at() is the zero vector for every t outside [from_s(), until_s()) (the interval is empty when the
+  /// disturbance has no smooth term, and every t when it is not provably zero anywhere).
+  double from_s() const noexcept { return always_ ? -std::numeric_limits<double>::infinity() : from_s_; }
+  double until_s() const noexcept { return always_ ? std::numeric_limits<double>::infinity() : until_s_; }
 
  private:
   const Disturbance& d_;
