@@ -6,6 +6,10 @@ Measured, each as the median of --reps repetitions on this machine:
   bb-fbsmc at 1 kHz, rk4, mass varied +-20 %), --threads 2, drone-steps per second;
 - the same campaign through bioquad_campaign --engine batch (the campaign runner on the batched engine, every
   summary metric per drone, the rows file), --threads 2;
+- the robustness slice, the work scripts/campaign_bench.sh measures (shard 1/500 of
+  examples/campaigns/robustness.toml: every pair, noise, gust, motor lag, BSMC at 5 kHz), --threads 2, with
+  --engine scalar and --engine batch, how many of its rows and drone-steps flew on lanes (the others fall
+  back to the simulator), and the same slice cut to [P]'s pairs (the rows the batched engine flies);
 - the batched engine alone on the same flights (bioquad_batch_bench), 1 and 2 threads;
 - bioquad.gym.QuadrotorVectorEnv at 1024 drones, step() from Python with fixed actions, env-steps per second;
 - crazyflow 0.4 in its own virtual environment (--crazyflow-python): its Gymnasium vector env at 1024 envs
@@ -17,6 +21,7 @@ The figures go into docs/benchmarks.md between the batch-bench markers, with the
 """
 
 import argparse
+import csv
 import json
 import os
 import re
@@ -104,6 +109,100 @@ CAMPAIGN_PARTS = [
 ]
 
 
+PAIRS = [f"{p}-{r}" for p in ("cb", "bb") for r in ("smc", "sat", "bsmc", "fbsmc")]  # what the lanes fly
+
+
+def rows_of(path):
+    with open(path) as f:
+        return list(csv.DictReader(line for line in f if not line.startswith("#")))
+
+
+def robustness_text(spec, pairs_only=False, duration=None):
+    """The robustness campaign file's text with its scenario's path made absolute (to be written elsewhere),
+    with pairs_only its controllers cut to [P]'s pairs (the campaign's own entries for them: the literal BSMC
+    pairs at 5 kHz), with duration its flights that long."""
+    text = re.sub(r'^scenario = "([^"]*)"', lambda s: f'scenario = "{(spec.parent / s.group(1)).resolve()}"',
+                  spec.read_text(), count=1, flags=re.M)
+    m = re.search(r"^controllers = \[.*?\]\n", text, flags=re.S | re.M)
+    if not m or not re.search(r"^flights = ", text, flags=re.M):
+        sys.exit(f"batch_bench.py: error: {spec}: no controllers list or flights")
+    if pairs_only:
+        entries = [e for e in re.findall(r'\{[^}]*\}|"[^"]*"', m.group(0))
+                   if re.search(r'"([^"]*)"', e).group(1) in PAIRS]
+        text = text[: m.start()] + "controllers = [" + ", ".join(entries) + "]\n" + text[m.end():]
+    if duration is not None:
+        text = re.sub(r"^flights = ", f"duration_s = {duration}\nflights = ", text, count=1, flags=re.M)
+    return text
+
+
+# Callgrind parts of the robustness slice on bioquad_campaign --engine batch (inclusive, summed over the
+# instantiations of each: one per pair).
+ROBUSTNESS_PARTS = [
+    ("lanes", "fly_group<"),
+    ("noise", "bioquad::sim::SensorModel::measure("),
+    ("plant", "integrate_continuous("),
+    ("controller", "bioquad::LanePair<"),
+    ("fallback", "bioquad::sim::Simulator::run("),
+]
+
+
+def callgrind_robustness(campaign, spec, tmp, shard):
+    """Marginal instructions per drone-step of the robustness slice on --engine batch (one thread) by part:
+    two runs with its flights cut to 1 s and 2 s, their difference; of the whole slice and of its [P]'s pairs
+    (where the noise is the lanes' alone)."""
+    if shutil.which("valgrind") is None or shutil.which("callgrind_annotate") is None:
+        return None
+    out = {}
+    for key, pairs_only in (("slice", False), ("pairs", True)):
+        runs = []
+        for seconds in (1, 2):
+            file, rows, data = (tmp / f"cgr_{key}{seconds}.{ext}" for ext in ("toml", "csv", "out"))
+            file.write_text(robustness_text(spec, pairs_only, seconds))
+            rows.unlink(missing_ok=True)
+            subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={data}", str(campaign), str(file),
+                            "--out", str(rows), "--quiet", "--threads", "1", "--shard", shard, "--engine", "batch"],
+                           capture_output=True, text=True, check=True)
+            rep = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", str(data)],
+                                 capture_output=True, text=True).stdout
+            costs = dict.fromkeys(["total"] + [k for k, _ in ROBUSTNESS_PARTS], 0)
+            for line in rep.splitlines():
+                m = re.match(r"\s*([\d,]+)\s+\(\s*[\d.]+%\)\s+(.*)", line)
+                if not m:
+                    continue
+                ir, name = int(m.group(1).replace(",", "")), m.group(2)
+                if "PROGRAM TOTALS" in name:
+                    costs["total"] = ir
+                for part, function in ROBUSTNESS_PARTS:
+                    if function in name and (part != "controller" or "::update(" in name):
+                        costs[part] += ir
+            runs.append((sum(int(row["samples"]) for row in rows_of(rows)), costs))
+        (s1, c1), (s2, c2) = runs
+        per = {k: (c2[k] - c1[k]) / (s2 - s1) for k in c1}
+        per["rest"] = per["lanes"] - per["plant"] - per["controller"] - (per["noise"] if pairs_only else 0)
+        per["runner"] = per["total"] - per["lanes"] - per["fallback"]
+        out[key] = per
+    return out
+
+
+def robustness(exe, spec, tmp, reps, shard):
+    """The robustness slice with both engines, the rows and drone-steps that flew on lanes, and the same
+    slice cut to [P]'s pairs (a copy of the campaign file in tmp: its controllers replaced, its scenario's
+    path made absolute)."""
+    pairs = tmp / "robustness_pairs.toml"
+    pairs.write_text(robustness_text(spec, pairs_only=True))
+    r = {"shard": shard}
+    for key, file in (("slice", spec), ("pairs", pairs)):
+        for engine in ("scalar", "batch"):
+            out = tmp / f"rob_{key}_{engine}.csv"
+            r[f"{key}_{engine}"] = campaign_bench.throughput(
+                exe, file, out, reps, ["--threads", "2", "--shard", shard, "--engine", engine])
+            if engine == "batch":
+                lanes = [row for row in rows_of(out) if row["engine"] == "batch"]
+                r[f"{key}_{engine}"]["rows_on_lanes"] = len(lanes)
+                r[f"{key}_{engine}"]["drone_steps_on_lanes"] = sum(int(row["samples"]) for row in lanes)
+    return r
+
+
 def batch(exe, flights, duration, reps, threads):
     out = subprocess.run([str(exe), "--flights", str(flights), "--duration", str(duration), "--reps", str(reps),
                           "--threads", str(threads)], capture_output=True, text=True, check=True).stdout
@@ -174,12 +273,16 @@ def markdown(r):
              + (f"batched `Sim`, 1024 worlds, rk4 at 1 kHz: {fmt(cf['sim'])}" if "sim" in cf else "not measured") + " |",
              f"| the same flights on the batched engine alone (`run_batch`: no rows file, no campaign runner) | - | "
              f"{fmt(b1['drone_steps_per_s_median'])} (1 thread), {fmt(b2['drone_steps_per_s_median'])} (2 threads) | - |",
+             *robustness_rows(r.get("robustness")),
              f"| vector env, 1024 drones, `step()` from Python (env-steps/s) | - | "
              + (f"{fmt(env)}" if env else "not measured") + " | "
              + (f"`DroneReachPos-v0`, 1024 envs: {fmt(cf['vector_env'])}" if "vector_env" in cf else "not measured") + " |",
              ""]
+    rob = r.get("robustness")
     targets = [
         ("campaign on the batched engine, plain helix, bb-fbsmc, 1 kHz rk4", campaign, 8e6, "drone-steps/s"),
+        *([("campaign on the batched engine, robustness slice", rob["slice_batch"]["drone_steps_per_s_median"], 4e6,
+            "drone-steps/s")] if rob else []),
         ("vector env, 1024 drones, step() from Python", env or 0, 3e6, "env-steps/s"),
     ]
     lines += ["Targets of the batched engine:", "", "| target | measured | met? |", "|---|---|---|"]
@@ -219,9 +322,57 @@ def markdown(r):
         if r.get("scalar_instructions"):
             lines += ["", f"The scalar engine's plain drone-step, for comparison: {r['scalar_instructions']:,.0f} "
                       "instructions (docs/campaign_bench.json, scripts/campaign_bench.sh's callgrind run)."]
-    lines += ["", "The robustness slice (noise, several controllers, loops at their own rates) is not flown by the "
-              "batched engine yet (docs/batch.md, \"What it flies\"): its target is not measured.", "", END]
+    lines += ["", *robustness_note(rob, r.get("callgrind_robustness")), END]
     return "\n".join(lines)
+
+
+def robustness_rows(rob):
+    if not rob:
+        return []
+    sl, pb = rob["slice_batch"], rob["pairs_batch"]
+    return [f"| campaign, robustness slice (shard {rob['shard']} of `examples/campaigns/robustness.toml`: every pair, "
+            f"noise, gust, motor lag, BSMC at 5 kHz; {sl['rows']} rows of 30 s), `--threads 2`, `--engine scalar` and "
+            f"`--engine batch` | {fmt(rob['slice_scalar']['drone_steps_per_s_median'])} | "
+            f"{fmt(sl['drone_steps_per_s_median'])}: {sl['rows_on_lanes']} of its {sl['rows']} rows and "
+            f"{sl['drone_steps_on_lanes'] / sl['drone_steps']:.0%} of its drone-steps on lanes | - |",
+            f"| the same slice cut to [P]'s pairs (its {pb['rows']} rows the batched engine flies) | "
+            f"{fmt(rob['pairs_scalar']['drone_steps_per_s_median'])} | {fmt(pb['drone_steps_per_s_median'])} | - |"]
+
+
+def robustness_note(rob, cg=None):
+    """Where the robustness slice's time goes on the batched engine: its lane rows at the rate of the pairs-only
+    run, the rest on the simulator; with cg (callgrind_robustness) its instructions by part."""
+    if not rob:
+        return []
+    table = []
+    if cg:
+        p, q = cg["pairs"], cg["slice"]
+        table = ["Where the instructions of a drone-step of the robustness slice on `--engine batch` go (callgrind, "
+                 "one thread, the marginal cost: its flights cut to 1 s and 2 s, their difference), for the whole "
+                 "slice and for its rows of [P]'s pairs:", "",
+                 "| part | whole slice | [P]'s pairs |", "|---|---|---|"]
+        for key, label in [("fallback", "the other pairs on the single-drone simulator"),
+                           ("lanes", "the lane groups' flights"),
+                           ("plant", "  plant (motor lag, gust: integrate_continuous)"),
+                           ("controller", "  controllers (LanePair::update)"),
+                           ("noise", "  sensor noise (per drone, the single-drone simulator's streams)"),
+                           ("rest", "  rest: metrics, limits, helix"),
+                           ("runner", "campaign runner outside the flights"), ("total", "total")]:
+            # (a marginal cost below zero is the measurement's noise: 0)
+            whole = "" if key in ("noise", "rest") else f"{max(q[key], 0):,.0f}"
+            table.append(f"| {label} | {whole} | {max(p[key], 0):,.0f} |")
+        per_pair = rob["pairs_batch"]["rows"] // len(PAIRS)
+        table += ["", f"The slice holds {per_pair} flights of each pair, so a lane group flies {min(per_pair, 4)} drones "
+                  f"in its 4 lanes: {min(per_pair, 4) / 4:.0%} of every lane operation's work is a drone's.", ""]
+    sl, pb = rob["slice_batch"], rob["pairs_batch"]
+    wall = statistics.median(sl["wall_s"])
+    lanes_s = sl["drone_steps_on_lanes"] / pb["drone_steps_per_s_median"]
+    rest = sl["drone_steps"] - sl["drone_steps_on_lanes"]
+    return [f"The robustness slice's other pairs (`lee`, `px4`, `bbi-*`, `*-indi`, `*-lee`: {sl['rows'] - sl['rows_on_lanes']} "
+            f"rows, {rest / sl['drone_steps']:.0%} of its drone-steps) fall back to the single-drone simulator "
+            f"(docs/batch.md, \"What it flies\"). At the rate of the pairs-only run its lane rows take about "
+            f"{lanes_s:.2f} s of the batch run's {wall:.2f} s, so the fallback takes the rest: it bounds the slice's "
+            f"rate until the batched engine flies those pairs.", "", *table]
 
 
 def main():
@@ -232,6 +383,8 @@ def main():
     ap.add_argument("--duration", type=float, default=10)
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--env-steps", type=int, default=200)
+    ap.add_argument("--robustness", help="examples/campaigns/robustness.toml: also measure its slice")
+    ap.add_argument("--robustness-shard", default="1/500", help="the robustness slice (scripts/campaign_bench.sh's)")
     ap.add_argument("--callgrind", action="store_true")
     ap.add_argument("--doc", help="docs/benchmarks.md: replace the batch-bench section")
     ap.add_argument("--json", help="write the figures here")
@@ -248,7 +401,10 @@ def main():
         r["batch_campaign"] = campaign_bench.throughput(build / "apps" / "bioquad_campaign", spec,
                                                         tmp / "plain_batch.csv", a.reps,
                                                         ["--threads", "2", "--engine", "batch"])
-        exe = build / "src" / "sim" / "bioquad_batch_bench"
+        if a.robustness:
+            r["robustness"] = robustness(build / "apps" / "bioquad_campaign", Path(a.robustness).resolve(), tmp, a.reps,
+                                         a.robustness_shard)
+        exe = build / "src" / "sim" / "batch" / "bioquad_batch_bench"
         r["batch_1"] = batch(exe, a.flights, a.duration, a.reps, 1)
         r["batch_2"] = batch(exe, a.flights, a.duration, a.reps, 2)
         pyexe = sys.executable
@@ -268,6 +424,9 @@ def main():
         if a.callgrind:
             r["callgrind"] = callgrind(exe, tmp)
             r["callgrind_campaign"] = callgrind(exe, tmp, build / "apps" / "bioquad_campaign")
+            if a.robustness:
+                r["callgrind_robustness"] = callgrind_robustness(build / "apps" / "bioquad_campaign",
+                                                                 Path(a.robustness).resolve(), tmp, a.robustness_shard)
     r["load_average"] = os.getloadavg()[0]
     scalar_json = Path(__file__).resolve().parent.parent / "docs" / "campaign_bench.json"
     if scalar_json.exists():

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The batched engine's benchmark (bench/batch_bench.py): bioquad's scalar campaign, the batched engine,
-# the Gymnasium vector env at 1024 drones and crazyflow 0.4's vector env and batched Sim, side by side in
-# one run, medians; with valgrind, instructions per drone-step by part. Writes docs/benchmarks.md's
-# "Batched engine" section and docs/batch_bench.json. Not in CI: a few minutes on the 2-core machine.
+# the robustness slice on both engines, the Gymnasium vector env at 1024 drones and crazyflow 0.4's vector
+# env and batched Sim, side by side in one run, medians; with valgrind, instructions per drone-step by
+# part. Writes docs/benchmarks.md's "Batched engine" section and docs/batch_bench.json. Not in CI: a few
+# minutes on the 2-core machine.
 #
 #   scripts/bench_batch.sh            the figures of the docs
 #   QUICK=1 scripts/bench_batch.sh    a fast pass (checks the script; prints, writes nothing to docs/)
@@ -27,8 +28,8 @@ if [ -n "$CRAZYFLOW_VENV" ]; then
 fi
 if [ "${QUICK:-0}" = 1 ]; then
   exec nice -n 10 "$python" bench/batch_bench.py --build "$BUILD_DIR" "${cf_args[@]}" --flights 16 --duration 1 \
-    --reps 1 --env-steps 20 --commit "$(git rev-parse --short HEAD)"
+    --robustness examples/campaigns/robustness.toml --reps 1 --env-steps 20 --commit "$(git rev-parse --short HEAD)"
 fi
 exec nice -n 10 "$python" bench/batch_bench.py --build "$BUILD_DIR" "${cf_args[@]}" --flights 200 --duration 10 \
-  --reps 3 --env-steps 200 --callgrind --doc docs/benchmarks.md --json docs/batch_bench.json \
-  --commit "$(git rev-parse --short HEAD)"
+  --robustness examples/campaigns/robustness.toml --reps 3 --env-steps 200 --callgrind --doc docs/benchmarks.md \
+  --json docs/batch_bench.json --commit "$(git rev-parse --short HEAD)"

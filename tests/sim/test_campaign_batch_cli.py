@@ -128,7 +128,8 @@ class BatchCampaignCli(CampaignCliCase):
         text = ROBUSTNESS.read_text()
         self.assertIn("min = 21\nmax = 26", text)
         spec = self.dir / "robustness.toml"
-        spec.write_text(text.replace('scenario = "gusty_helix.toml"', f'scenario = "{ROBUSTNESS.parent / "gusty_helix.toml"}"')
+        base = ROBUSTNESS.parent / "gusty_helix.toml"
+        spec.write_text(text.replace('scenario = "gusty_helix.toml"', f'scenario = "{base}"')
                         .replace("flights = 1000\n", "flights = 1000\nduration_s = 3\n")
                         .replace("min = 21\nmax = 26", "min = 0.5\nmax = 2"))
         scalar, batch = self.dir / "scalar.csv", self.dir / "batch.csv"
