@@ -229,49 +229,57 @@ template <bool Lag> struct LaneSegment {
   const L& tau;                 ///< with lag: each drone's motor time constant [s]
   const LaneSmooth* smooth;
 
-  Vec f(double t, const Vec& y) const noexcept {
+  /// The right-hand side at t and y; the sines and cosines of y's Euler angles are those of the step's start
+  /// (trig0, at euler0) or near them (trig_near).
+  Vec f(double t, const Vec& y, const EulerTrig<L>& trig0, const Vec3<L>& euler0, bool start = false) const noexcept {
     PlantInput<L> u = held;
     if (smooth) smooth->add_at(t, u);
     const PlantState<L> x = PlantState<L>::unpack(y.template head<12>());
+    const EulerTrig<L> trig = start ? trig0 : trig_near(trig0, euler0, x.euler);
+    PlantState<L> dx;
     Vec dy;
     if constexpr (Lag) {
       const Vec4<L> w = y.template tail<4>();
       // the scenario's motor lag (docs/scenarios.md, [motor]): first order towards the held command
       dy.template tail<4>() = (held.rotor_speed_radps - w) / tau;
       u.rotor_speed_radps = w;
-      dy.template head<12>() = derivative(v, mixer.wrench(w), x, u).pack();
+      detail::plant_derivative(v, mixer.wrench(w), trig, x, u, dx);
     } else {
-      dy = derivative(v, held_wrench, x, u).pack();
+      detail::plant_derivative(v, held_wrench, trig, x, u, dx);
     }
+    dy.template head<12>() = dx.pack();
     return dy;
   }
 
   /// Classical RK4 as the single-drone simulator's (runge_kutta.cpp: the same stage times and sums), or
-  /// Dormand-Prince 5 at the same fixed step (dopri5_step's tableau), over [t0, t1] in `steps` steps.
-  Vec integrate(Method method, Vec y, double t0, double t1, int steps) const noexcept {
+  /// Dormand-Prince 5 at the same fixed step (dopri5_step's tableau), over [t0, t1] in `steps` steps; the
+  /// stages' sines and cosines from those of the step's start, as rk4_lanes takes them.
+  [[gnu::flatten]] Vec integrate(Method method, Vec y, double t0, double t1, int steps) const noexcept {
     const double h = (t1 - t0) / double(steps);
     const auto c = [](double a) { return L(a); };
     for (int i = 0; i < steps; ++i) {
       const double t = i == 0 ? t0 : t0 + double(i) * h;
       const double t_end = i + 1 == steps ? t1 : t + h;
+      const Vec3<L> e0 = y.template segment<3>(6);
+      const EulerTrig<L> trig0 = EulerTrig<L>::of(Euler<L>::from(e0));
+      const auto at = [&](double ts, const Vec& ys) { return f(ts, ys, trig0, e0); };
+      const Vec k1 = f(t, y, trig0, e0, true);
       if (method == Method::dopri5) {
-        const Vec k1 = f(t, y);
-        const Vec k2 = f(t + h / 5, y + c(h * (1.0 / 5)) * k1);
-        const Vec k3 = f(t + h * (3.0 / 10), y + c(h * (3.0 / 40)) * k1 + c(h * (9.0 / 40)) * k2);
+        const Vec k2 = at(t + h / 5, y + c(h * (1.0 / 5)) * k1);
+        const Vec k3 = at(t + h * (3.0 / 10), y + c(h * (3.0 / 40)) * k1 + c(h * (9.0 / 40)) * k2);
         const Vec k4 =
-            f(t + h * (4.0 / 5), y + c(h * (44.0 / 45)) * k1 + c(h * (-56.0 / 15)) * k2 + c(h * (32.0 / 9)) * k3);
-        const Vec k5 = f(t + h * (8.0 / 9), y + c(h * (19372.0 / 6561)) * k1 + c(h * (-25360.0 / 2187)) * k2 +
-                                                c(h * (64448.0 / 6561)) * k3 + c(h * (-212.0 / 729)) * k4);
+            at(t + h * (4.0 / 5), y + c(h * (44.0 / 45)) * k1 + c(h * (-56.0 / 15)) * k2 + c(h * (32.0 / 9)) * k3);
+        const Vec k5 = at(t + h * (8.0 / 9), y + c(h * (19372.0 / 6561)) * k1 + c(h * (-25360.0 / 2187)) * k2 +
+                                                 c(h * (64448.0 / 6561)) * k3 + c(h * (-212.0 / 729)) * k4);
         const Vec k6 =
-            f(t_end, y + c(h * (9017.0 / 3168)) * k1 + c(h * (-355.0 / 33)) * k2 + c(h * (46732.0 / 5247)) * k3 +
-                         c(h * (49.0 / 176)) * k4 + c(h * (-5103.0 / 18656)) * k5);
+            at(t_end, y + c(h * (9017.0 / 3168)) * k1 + c(h * (-355.0 / 33)) * k2 + c(h * (46732.0 / 5247)) * k3 +
+                          c(h * (49.0 / 176)) * k4 + c(h * (-5103.0 / 18656)) * k5);
         y = y + c(h * (35.0 / 384)) * k1 + c(h * (500.0 / 1113)) * k3 + c(h * (125.0 / 192)) * k4 +
             c(h * (-2187.0 / 6784)) * k5 + c(h * (11.0 / 84)) * k6;
       } else {
-        const Vec k1 = f(t, y);
-        const Vec k2 = f(t + h / 2, y + c(h / 2) * k1);
-        const Vec k3 = f(t + h / 2, y + c(h / 2) * k2);
-        const Vec k4 = f(t_end, y + c(h) * k3);
+        const Vec k2 = at(t + h / 2, y + c(h / 2) * k1);
+        const Vec k3 = at(t + h / 2, y + c(h / 2) * k2);
+        const Vec k4 = at(t_end, y + c(h) * k3);
         y += c(h / 6) * (k1 + c(2) * k2 + c(2) * k3 + k4);
       }
     }
