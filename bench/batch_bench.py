@@ -139,7 +139,7 @@ def robustness_text(spec, pairs_only=False, duration=None):
 # instantiations of each: one per pair).
 ROBUSTNESS_PARTS = [
     ("lanes", "fly_group<"),
-    ("noise", "bioquad::sim::SensorModel::measure("),
+    ("noise", "measure_lanes("),
     ("plant", "integrate_continuous("),
     ("controller", "bioquad::LanePair<"),
     ("fallback", "bioquad::sim::Simulator::run("),
@@ -148,8 +148,8 @@ ROBUSTNESS_PARTS = [
 
 def callgrind_robustness(campaign, spec, tmp, shard):
     """Marginal instructions per drone-step of the robustness slice on --engine batch (one thread) by part:
-    two runs with its flights cut to 1 s and 2 s, their difference; of the whole slice and of its [P]'s pairs
-    (where the noise is the lanes' alone)."""
+    two runs with its flights cut to 1 s and 2 s, their difference; of the whole slice and of its [P]'s
+    pairs."""
     if shutil.which("valgrind") is None or shutil.which("callgrind_annotate") is None:
         return None
     out = {}
@@ -178,7 +178,7 @@ def callgrind_robustness(campaign, spec, tmp, shard):
             runs.append((sum(int(row["samples"]) for row in rows_of(rows)), costs))
         (s1, c1), (s2, c2) = runs
         per = {k: (c2[k] - c1[k]) / (s2 - s1) for k in c1}
-        per["rest"] = per["lanes"] - per["plant"] - per["controller"] - (per["noise"] if pairs_only else 0)
+        per["rest"] = per["lanes"] - per["plant"] - per["controller"] - per["noise"]
         per["runner"] = per["total"] - per["lanes"] - per["fallback"]
         out[key] = per
     return out
@@ -355,11 +355,11 @@ def robustness_note(rob, cg=None):
                            ("lanes", "the lane groups' flights"),
                            ("plant", "  plant (motor lag, gust: integrate_continuous)"),
                            ("controller", "  controllers (LanePair::update)"),
-                           ("noise", "  sensor noise (per drone, the single-drone simulator's streams)"),
+                           ("noise", "  sensor noise (measure_lanes: each drone's uniforms, Box-Muller in lanes)"),
                            ("rest", "  rest: metrics, limits, helix"),
                            ("runner", "campaign runner outside the flights"), ("total", "total")]:
             # (a marginal cost below zero is the measurement's noise: 0)
-            whole = "" if key in ("noise", "rest") else f"{max(q[key], 0):,.0f}"
+            whole = f"{max(q[key], 0):,.0f}"
             table.append(f"| {label} | {whole} | {max(p[key], 0):,.0f} |")
         per_pair = rob["pairs_batch"]["rows"] // len(PAIRS)
         table += ["", f"The slice holds {per_pair} flights of each pair, so a lane group flies {min(per_pair, 4)} drones "
