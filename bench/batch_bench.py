@@ -139,7 +139,7 @@ def robustness_text(spec, pairs_only=False, duration=None):
 # instantiations of each: one per pair).
 ROBUSTNESS_PARTS = [
     ("lanes", "fly_group<"),
-    ("noise", "measure_lanes("),
+    ("noise", "LaneNoise::measure("),
     ("plant", "integrate_continuous("),
     ("controller", "bioquad::LanePair<"),
     ("fallback", "bioquad::sim::Simulator::run("),
@@ -355,7 +355,7 @@ def robustness_note(rob, cg=None):
                            ("lanes", "the lane groups' flights"),
                            ("plant", "  plant (motor lag, gust: integrate_continuous)"),
                            ("controller", "  controllers (LanePair::update)"),
-                           ("noise", "  sensor noise (measure_lanes: each drone's uniforms, Box-Muller in lanes)"),
+                           ("noise", "  sensor noise (LaneNoise::measure: the drones' streams and Box-Muller in lanes)"),
                            ("rest", "  rest: metrics, limits, helix"),
                            ("runner", "campaign runner outside the flights"), ("total", "total")]:
             # (a marginal cost below zero is the measurement's noise: 0)
