@@ -36,7 +36,9 @@ template <typename Scalar> struct BioIntegralState {
   PositionState<Scalar> backstepping;           ///< E_P, E_V of [P] Eq. (11)
   Vec3<Scalar> v_hat_W = Vec3<Scalar>::Zero();  ///< observer velocity [m/s]
   ShuntingState<Scalar> disturbance_filter;     ///< E_d = d_hat [m/s^2]
-  bool primed = false;                          ///< v_hat_W holds an estimate
+  /// v_hat_W holds an estimate. One flag for every drone of a lane group (lane.hpp: they all start at
+  /// t = 0 and step together), so it stays a bool with lanes too.
+  bool primed = false;
 };
 
 template <typename Scalar> struct BioIntegralOutput {
@@ -44,9 +46,54 @@ template <typename Scalar> struct BioIntegralOutput {
   Vec3<Scalar> e_observer_W = Vec3<Scalar>::Zero();  ///< v - v_hat- [m/s]
 };
 
+namespace detail {
+
+/// One step of bbi without its checks (bio_integral_position_step() below checks), for a caller that checks
+/// dt_s and the inputs once (the cascade). `st` is the state before the step, `next` receives the stepped
+/// state and `residue` the finite_residue() of every value bio_integral_position_step() checks, so that it
+/// rejects the step exactly when the residue is not 0. It compiles for lanes (lane.hpp) too: `st.primed` is
+/// one flag for every lane of a group, which all start at t = 0 and step together.
+template <typename Scalar>
+PositionOutput<Scalar> bio_integral_update(const PositionParams<Scalar>& bb, const PositionDerived<Scalar>& derived,
+                                           const BioIntegralParams<Scalar>& prm, const VehicleParams<Scalar>& model,
+                                           const BioIntegralState<Scalar>& st, BioIntegralState<Scalar>& next,
+                                           const ReferenceSample<Scalar>& ref, const Vec3<Scalar>& p_W,
+                                           const Vec3<Scalar>& v_W, const Vec3<Scalar>& a_applied_W, Scalar dt_s,
+                                           BioIntegralOutput<Scalar>& b, Scalar& residue) noexcept {
+  next = st;
+  // [P] Eq. (8), (11): E_P, v_c, E_V exactly as BB
+  PositionOutput<Scalar> o = position_update(PositionLaw::bio_backstepping, bb, derived, model, st.backstepping,
+                                             next.backstepping, ref, p_W, v_W, dt_s, residue);
+  residue += finite_residue(a_applied_W);
+  b = BioIntegralOutput<Scalar>{};
+  if (st.primed) {
+    const Vec3<Scalar> v_pred = st.v_hat_W + dt_s * (a_applied_W + st.disturbance_filter.E);
+    b.e_observer_W = v_W - v_pred;
+    next.v_hat_W = v_pred + dt_s * Scalar(2) * prm.observer_rate_radps.cwiseProduct(b.e_observer_W);
+    const Vec3<Scalar> input =
+        prm.observer_rate_radps.cwiseAbs2().cwiseProduct(b.e_observer_W).cwiseQuotient(prm.disturbance_bound_mps2);
+    // [P] Eq. (8) with A = 0: the bounded integral (what shunting_step() checks: its input and output)
+    next.disturbance_filter.E = shunting_update(prm.disturbance_filter(), st.disturbance_filter.E, input, dt_s);
+    residue += finite_residue(input) + finite_residue(next.disturbance_filter.E);
+  } else {
+    next.v_hat_W = v_W;
+  }
+  next.primed = true;
+  b.d_hat_W = next.disturbance_filter.E;
+  o.a_c_W -= b.d_hat_W;
+  o.target = acceleration_to_attitude(bb, derived, model, o.a_c_W, ref.psi);
+  residue += finite_residue(o.a_c_W) + finite_residue(o.target.euler_c) + finite_residue(o.target.thrust_N) +
+             finite_residue(next.v_hat_W);
+  return o;
+}
+
+}  // namespace detail
+
 /// One step of bbi. `a_applied_W` is a_m above: the acceleration the rotors gave over the last control
 /// period by the controller's model (cascade_step forms it); it is ignored on the first step, which only
-/// primes the observer. `out` is [P]'s PositionOutput with a_c and the attitude target recomputed.
+/// primes the observer. `out` is [P]'s PositionOutput with a_c and the attitude target recomputed. The step
+/// itself is detail::bio_integral_update(); this function checks its inputs and outputs (state, out and obs
+/// untouched on any result but ok).
 template <typename Scalar>
 StepResult bio_integral_position_step(const PositionParams<Scalar>& bb, const BioIntegralParams<Scalar>& prm,
                                       const VehicleParams<Scalar>& model, BioIntegralState<Scalar>& st,
@@ -55,33 +102,13 @@ StepResult bio_integral_position_step(const PositionParams<Scalar>& bb, const Bi
                                       NoDeduce<Scalar> dt_s, PositionOutput<Scalar>& out,
                                       BioIntegralOutput<Scalar>& obs) noexcept {
   if (!valid_dt(dt_s)) return StepResult::invalid_dt;
-  if (!all_finite(a_applied_W)) return StepResult::invalid_input;
-  BioIntegralState<Scalar> next = st;
-  PositionOutput<Scalar> o;
-  // [P] Eq. (8), (11): E_P, v_c, E_V exactly as BB
-  const StepResult r =
-      position_step(PositionLaw::bio_backstepping, bb, model, next.backstepping, ref, p_W, v_W, dt_s, o);
-  if (r != StepResult::ok) return r;
+  if (!ref.finite() || !all_finite(p_W) || !all_finite(v_W)) return StepResult::invalid_input;
+  BioIntegralState<Scalar> next;
   BioIntegralOutput<Scalar> b;
-  if (st.primed) {
-    const Vec3<Scalar> v_pred = st.v_hat_W + dt_s * (a_applied_W + st.disturbance_filter.E);
-    b.e_observer_W = v_W - v_pred;
-    next.v_hat_W = v_pred + dt_s * Scalar(2) * prm.observer_rate_radps.cwiseProduct(b.e_observer_W);
-    const Vec3<Scalar> input =
-        prm.observer_rate_radps.cwiseAbs2().cwiseProduct(b.e_observer_W).cwiseQuotient(prm.disturbance_bound_mps2);
-    // [P] Eq. (8) with A = 0: the bounded integral
-    if (shunting_step(prm.disturbance_filter(), next.disturbance_filter, input, dt_s) != StepResult::ok)
-      return StepResult::invalid_input;
-  } else {
-    next.v_hat_W = v_W;
-  }
-  next.primed = true;
-  b.d_hat_W = next.disturbance_filter.E;
-  o.a_c_W -= b.d_hat_W;
-  o.target = acceleration_to_attitude(bb, model, o.a_c_W, ref.psi);
-  if (!all_finite(o.a_c_W) || !all_finite(o.target.euler_c) || !std::isfinite(o.target.thrust_N) ||
-      !all_finite(next.v_hat_W))
-    return StepResult::invalid_input;
+  Scalar residue;
+  const PositionOutput<Scalar> o = detail::bio_integral_update(bb, PositionDerived<Scalar>::of(bb), prm, model, st,
+                                                               next, ref, p_W, v_W, a_applied_W, dt_s, b, residue);
+  if (!(residue == Scalar(0))) return StepResult::invalid_input;
   st = next;
   out = o;
   obs = b;

@@ -11,26 +11,34 @@
 
 namespace bioquad {
 
+/// bbi's state as a law of the cascade: the observer's and what the rotors applied since the last position
+/// step. With lanes (lane.hpp) `has_prev` and `applied_count` are one value for every drone of a lane
+/// group: they all start at t = 0 and step together.
+template <typename Scalar> struct BioIntegralLawState {
+  BioIntegralState<Scalar> law;
+  Scalar thrust_prev_N = Scalar(0);                         ///< thrust achieved at the previous step [N]
+  Vec3<Scalar> thrust_axis_prev_W = Vec3<Scalar>::UnitZ();  ///< R e3 measured at the previous step
+  bool has_prev = false;
+  Vec3<Scalar> applied_sum_W =
+      Vec3<Scalar>::Zero();  ///< sum of T (R e3 at both ends) / 2 since the last position step [N]
+  unsigned applied_count = 0;
+};
+
 template <typename Scalar_> struct BioIntegralBackstepping {
   using Scalar = Scalar_;
   struct Params {
     PositionParams<Scalar> position;  ///< bb's part
     BioIntegralParams<Scalar> bio_integral;
+    PositionDerived<Scalar> derived = PositionDerived<Scalar>::of(position);  ///< from `position`, once
   };
-  struct State {
-    BioIntegralState<Scalar> law;
-    Scalar thrust_prev_N = Scalar(0);                         ///< thrust achieved at the previous step [N]
-    Vec3<Scalar> thrust_axis_prev_W = Vec3<Scalar>::UnitZ();  ///< R e3 measured at the previous step
-    bool has_prev = false;
-    Vec3<Scalar> applied_sum_W =
-        Vec3<Scalar>::Zero();  ///< sum of T (R e3 at both ends) / 2 since the last position step [N]
-    unsigned applied_count = 0;
-  };
+  using State = BioIntegralLawState<Scalar>;
   static constexpr const char* name = "bbi";
   static constexpr PositionLaw position_law = PositionLaw::bio_backstepping_integral;
   static constexpr bool estimates_disturbance = true;
 
-  template <class All> static Params params_of(const All& all) noexcept { return {all.position, all.bio_integral}; }
+  template <class All> static Params params_of(const All& all) noexcept {
+    return {all.position, all.bio_integral, PositionDerived<Scalar>::of(all.position)};
+  }
 
   static Scalar update(const Params& prm, const VehicleParams<Scalar>& model, const State& st, State& next,
                        const ReferenceSample<Scalar>& ref, const Measured<Scalar>& m, Scalar period_s,
@@ -41,17 +49,17 @@ template <typename Scalar_> struct BioIntegralBackstepping {
     Vec3<Scalar> a_applied = Vec3<Scalar>::Zero();
     if (count > 0)
       a_applied = sum / (model.mass_kg * Scalar(count)) - Vec3<Scalar>(Scalar(0), Scalar(0), model.gravity_mps2);
-    next.law = st.law;
     BioIntegralOutput<Scalar> obs;
-    const StepResult r = bio_integral_position_step(prm.position, prm.bio_integral, model, next.law, ref, m.x.p_W,
-                                                    m.x.v_W, a_applied, period_s, out.position, obs);
+    Scalar residue;
+    out.position = detail::bio_integral_update(prm.position, prm.derived, prm.bio_integral, model, st.law, next.law,
+                                               ref, m.x.p_W, m.x.v_W, a_applied, period_s, obs, residue);
     out.d_hat_W = obs.d_hat_W;
-    return residue_of<Scalar>(r);
+    return residue;
   }
 
   static void to_so3(const Params& prm, const VehicleParams<Scalar>& model, const ReferenceSample<Scalar>& ref,
                      OuterOutput<Scalar>& out) noexcept {
-    Backstepping<Scalar, PositionLaw::bio_backstepping>::to_so3({prm.position, {}}, model, ref, out);
+    Backstepping<Scalar, PositionLaw::bio_backstepping>::to_so3({prm.position, prm.derived}, model, ref, out);
   }
 
   static void commit(State& st, const State& next, bool ran, const Measured<Scalar>& m,
