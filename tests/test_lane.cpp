@@ -1,6 +1,7 @@
 // Lanes (lane.hpp, lane_pair.hpp): the lane-wise elementary functions against the C library's, the
-// selection helpers against their scalar meaning, LanePair against FixedPair (bit for bit for float and
-// double), and a lane of N drones against N scalar flights of bb-fbsmc on the helix (bounds below).
+// selection helpers against their scalar meaning, LanePair against FixedPair and bbi's scalar cascade (bit
+// for bit for float and double), and a lane of N drones against N scalar flights of bb-fbsmc and of
+// bbi-fbsmc on the helix (bounds below).
 #include <gtest/gtest.h>
 
 #include "scalars.hpp"
@@ -184,19 +185,36 @@ TYPED_TEST(LaneTest, SelectionIsTheScalarTernaryLaneByLane) {
   }
 }
 
-template <typename T> using Pair = LanePair<T, PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode_firmware>;
+template <typename T, PositionLaw P = PositionLaw::bio_backstepping, RateLaw R = RateLaw::bio_sliding_mode_firmware>
+using Pair = LanePair<T, P, R>;
+/// The scalar cascade of the same pair with every loop at the control rate (FixedPair for cb and bb).
+template <typename T, PositionLaw P, RateLaw R>
+using ScalarPair = Cascade<typename LanePair<T, P, R>::Outer, typename LanePair<T, P, R>::Attitude, false>;
 
-template <typename T> typename Pair<T>::Params pair_params(const ControllerParams<T>& c) {
-  return {c.model, {c.position, PositionDerived<T>::of(c.position)}, {c.angle, c.rate}};
+template <typename T, PositionLaw P = PositionLaw::bio_backstepping, RateLaw R = RateLaw::bio_sliding_mode_firmware>
+typename Pair<T, P, R>::Params pair_params(const ControllerParams<T>& c) {
+  using Laws = Pair<T, P, R>;
+  return {c.model, Laws::Outer::params_of(c), Laws::Attitude::params_of(c)};
+}
+/// Lane i of a pair's parameters set to a drone's.
+template <typename T, int N, PositionLaw P, RateLaw R>
+void set_pair_lane(typename Pair<Lane<T, N>, P, R>::Params& lanes, int i, const typename Pair<T, P, R>::Params& d) {
+  set_lane(lanes.model, i, d.model);
+  set_lane(lanes.outer.position, i, d.outer.position);
+  set_lane(lanes.outer.derived, i, d.outer.derived);
+  if constexpr (P == PositionLaw::bio_backstepping_integral)
+    set_lane(lanes.outer.bio_integral, i, d.outer.bio_integral);
+  set_lane(lanes.attitude.angle, i, d.attitude.angle);
+  set_lane(lanes.attitude.rate, i, d.attitude.rate);
 }
 
-TYPED_TEST(LaneTest, LanePairIsFixedPairBitForBitForAScalar) {
-  using T = TypeParam;
-  // GIVEN bb-fbsmc at 1 kHz on the helix, as FixedPair and as LanePair<T>, the plant by rk4_step
+/// 3 s of the pair at 1 kHz on the helix against a constant force, as the scalar cascade and as
+/// LanePair<T>, the plant by rk4_step: the rotor speeds and the disturbance estimate at every step.
+template <typename T, PositionLaw P, RateLaw R> void expect_lane_pair_is_the_scalar_pair() {
   const Preset<T> preset = firmware_preset<T>();
-  FixedPair<T, PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode_firmware> fixed(preset.controller);
-  Pair<T> lane;
-  lane.set_params(pair_params(preset.controller));
+  ScalarPair<T, P, R> fixed(preset.controller);
+  Pair<T, P, R> lane;
+  lane.set_params(pair_params<T, P, R>(preset.controller));
   const Helix<T> helix;
   const RotorAllocation<T> plant_mixer = RotorAllocation<T>::make(preset.vehicle);
   PlantState<T> x;
@@ -204,32 +222,52 @@ TYPED_TEST(LaneTest, LanePairIsFixedPairBitForBitForAScalar) {
   const T h = T(1) / T(1000);
   for (int k = 0; k < 3000; ++k) {
     const ReferenceSample<T> ref = helix.sample(T(k) * h);
-    ASSERT_EQ(fixed.update(ref, x, h), StepResult::ok);
-    ASSERT_TRUE(lane.update(ref, x, h));
-    // THEN the rotor speeds agree to the last bit at every step
+    ASSERT_EQ(fixed.update(ref, x, h), StepResult::ok) << k;
+    ASSERT_TRUE(lane.update(ref, x, h)) << k;
+    // THEN the rotor speeds and bbi's estimate agree to the last bit at every step
     ASSERT_EQ(std::memcmp(fixed.output().mixer.rotor_speed_radps.data(), lane.output().mixer.rotor_speed_radps.data(),
                           4 * sizeof(T)),
               0)
-        << k;
+        << controller_name(kind_of<ScalarPair<T, P, R>>()) << " step " << k;
+    ASSERT_EQ(std::memcmp(fixed.output().d_hat_W.data(), lane.output().d_hat_W.data(), 3 * sizeof(T)), 0) << k;
     PlantInput<T> u;
     u.rotor_speed_radps = fixed.output().mixer.rotor_speed_radps;
+    u.dv_W = {T(0.05), T(-0.03), T(0.02)};
     x = rk4_step(preset.vehicle, plant_mixer, x, u, h);
+  }
+  if constexpr (P == PositionLaw::bio_backstepping_integral) {
+    // and the observer has estimated the force (the plant is the model here): it is not a zero
+    EXPECT_GT(lane.output().d_hat_W.norm(), T(0.1) * T(0.06) / preset.vehicle.mass_kg);
   }
 }
 
-/// N flights of bb-fbsmc on the helix, each with its own vehicle, gains, start and disturbance: lane i
-/// against the same flight with Scalar = T. Returns the largest position difference over the flight [m].
-template <typename T> double lane_against_scalar(int steps, bool saturate, int* saturated_steps = nullptr) {
+TYPED_TEST(LaneTest, LanePairIsTheScalarPairBitForBitForAScalar) {
+  using T = TypeParam;
+  // GIVEN bb-fbsmc and bbi with each of [P]'s rate laws at 1 kHz on the helix, the plant by rk4_step
+  expect_lane_pair_is_the_scalar_pair<T, PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode_firmware>();
+  constexpr PositionLaw bbi = PositionLaw::bio_backstepping_integral;
+  expect_lane_pair_is_the_scalar_pair<T, bbi, RateLaw::sliding_mode_sign>();
+  expect_lane_pair_is_the_scalar_pair<T, bbi, RateLaw::sliding_mode_saturation>();
+  expect_lane_pair_is_the_scalar_pair<T, bbi, RateLaw::bio_sliding_mode>();
+  expect_lane_pair_is_the_scalar_pair<T, bbi, RateLaw::bio_sliding_mode_firmware>();
+}
+
+/// N flights of bb-fbsmc (or bbi-fbsmc) on the helix, each with its own vehicle, gains, start and
+/// disturbance: lane i against the same flight with Scalar = T. Returns the largest position difference
+/// over the flight [m].
+template <typename T, PositionLaw P = PositionLaw::bio_backstepping>
+double lane_against_scalar(int steps, bool saturate, int* saturated_steps = nullptr) {
   constexpr int N = width<T>;
+  constexpr RateLaw R = RateLaw::bio_sliding_mode_firmware;
   std::mt19937_64 rng(2024);
   std::uniform_real_distribution<double> u(-1, 1);
-  Pair<L<T>> lanes;
-  typename Pair<L<T>>::Params lp;
+  Pair<L<T>, P> lanes;
+  typename Pair<L<T>, P>::Params lp;
   VehicleParams<L<T>> plant_l;
   PlantState<L<T>> x_l;
   Vec3<L<T>> dv_l;
   Helix<L<T>> helix_l;
-  Pair<T> scalar[N];
+  Pair<T, P> scalar[N];
   VehicleParams<T> plant[N];
   PlantState<T> x[N];
   Vec3<T> dv[N];
@@ -240,6 +278,8 @@ template <typename T> double lane_against_scalar(int steps, bool saturate, int* 
     p.vehicle.inertia_kgm2 *= T(1 + 0.2 * u(rng));
     p.controller.position.k_P *= T(1 + 0.2 * u(rng));
     p.controller.rate.fbsmc.rate_gain *= T(1 + 0.2 * u(rng));
+    if constexpr (P == PositionLaw::bio_backstepping_integral)
+      p.controller.bio_integral.observer_rate_radps *= T(1 + 0.2 * u(rng));
     x[i].p_W = {T(u(rng)), T(8 + u(rng)), T(-8 + u(rng))};
     x[i].euler = {T(0.1 * u(rng)), T(0.1 * u(rng)), T(0.3 * u(rng))};
     dv[i] = {T(0.05 * u(rng)), T(0.05 * u(rng)), T(0)};
@@ -249,13 +289,9 @@ template <typename T> double lane_against_scalar(int steps, bool saturate, int* 
     }
     helix[i].radius_m = T(8 + u(rng));
     plant[i] = p.vehicle;
-    const typename Pair<T>::Params sp = pair_params(p.controller);
+    const typename Pair<T, P>::Params sp = pair_params<T, P, R>(p.controller);
     scalar[i].set_params(sp);
-    set_lane(lp.model, i, sp.model);
-    set_lane(lp.outer.position, i, sp.outer.position);
-    set_lane(lp.outer.derived, i, sp.outer.derived);
-    set_lane(lp.attitude.angle, i, sp.attitude.angle);
-    set_lane(lp.attitude.rate, i, sp.attitude.rate);
+    set_pair_lane<T, N, P, R>(lp, i, sp);
     set_lane(plant_l, i, plant[i]);
     set_lane(x_l, i, x[i]);
     set_lane(dv_l, i, dv[i]);
@@ -288,8 +324,8 @@ template <typename T> double lane_against_scalar(int steps, bool saturate, int* 
 
 TYPED_TEST(LaneTest, ALaneOfNDronesFliesAsNScalarFlights) {
   using T = TypeParam;
-  // GIVEN 10 s of N different converging flights, and the same with half of them tumbling at the start (the
-  // rotor limits, the mixer's lane-by-lane path)
+  // GIVEN 10 s of N different converging flights of bb-fbsmc, and the same with half of them tumbling at the
+  // start (the rotor limits, the mixer's lane-by-lane path)
   // THEN every drone's position stays within the bound of its scalar flight: the lanes differ from the
   // scalar code by rounding only (own sin/cos/atan2 against the C library's in double, the longest phi1
   // series, Eigen's summation order in the lane mixer's wrench)
@@ -300,6 +336,23 @@ TYPED_TEST(LaneTest, ALaneOfNDronesFliesAsNScalarFlights) {
   EXPECT_GT(saturated_steps, 10);  // the mixer's lane-by-lane path was flown
   std::printf("largest |p_lane - p_scalar|: converging %.3g m, limited %.3g m (bound %.3g m), %d steps saturated\n",
               converging, limited, bound, saturated_steps);
+  EXPECT_LE(converging, bound);
+  EXPECT_LE(limited, bound);
+}
+
+TYPED_TEST(LaneTest, ALaneOfNBbiDronesFliesAsNScalarFlights) {
+  using T = TypeParam;
+  // GIVEN the same flights of bbi-fbsmc (each drone with its own observer rate), converging and tumbling
+  // THEN every drone's position stays within the same bound of its scalar flight
+  const double bound = std::is_same_v<T, double> ? 1e-12 : 1e-4;
+  constexpr PositionLaw bbi = PositionLaw::bio_backstepping_integral;
+  int saturated_steps = 0;
+  const double converging = lane_against_scalar<T, bbi>(10000, false),
+               limited = lane_against_scalar<T, bbi>(3000, true, &saturated_steps);
+  EXPECT_GT(saturated_steps, 10);
+  std::printf(
+      "bbi: largest |p_lane - p_scalar|: converging %.3g m, limited %.3g m (bound %.3g m), %d steps saturated\n",
+      converging, limited, bound, saturated_steps);
   EXPECT_LE(converging, bound);
   EXPECT_LE(limited, bound);
 }

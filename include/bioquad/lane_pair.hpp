@@ -1,12 +1,14 @@
 #pragma once
 /// @file lane_pair.hpp
 /// [P]'s pairs (an outer Backstepping law with a SlidingMode attitude law, every loop at the control rate:
-/// FixedPair's laws) stepped for N drones at once, with Scalar = Lane<T, N> (lane.hpp), and the mixer of
-/// [P] Eq. (4) lane by lane. The laws are the same templates the scalar cascade steps (laws/*.hpp); only
-/// the composition differs from Cascade: a lane whose step is not finite does not stop the other lanes,
-/// so update() commits every lane and returns which lanes stepped finitely (the batched simulator stops
-/// the others). For Scalar = float or double LanePair is FixedPair's step, bit for bit (test_lane).
-/// Also: lane i of every struct the pair and the plant use, get and set (get_lane / set_lane).
+/// FixedPair's laws) and bbi's with [P]'s rate laws (BioIntegralBackstepping as the outer law) stepped for N
+/// drones at once, with Scalar = Lane<T, N> (lane.hpp), and the mixer of [P] Eq. (4) lane by lane. The laws
+/// are the same templates the scalar cascade steps (laws/*.hpp); only the composition differs from Cascade:
+/// a lane whose step is not finite does not stop the other lanes, so update() commits every lane and returns
+/// which lanes stepped finitely (the batched simulator stops the others). For Scalar = float or double
+/// LanePair is the scalar cascade's step with every loop at the control rate (FixedPair's for [P]'s pairs),
+/// bit for bit (test_lane). Also: lane i of every struct the pair and the plant use, get and set
+/// (get_lane / set_lane).
 
 #include <bioquad/controllers.hpp>
 #include <bioquad/lane.hpp>
@@ -54,11 +56,19 @@ MixerOutput<Lane<T, N>> mix(const RotorAllocation<Lane<T, N>>& m, const Wrench<L
   return out;
 }
 
-/// [P]'s pair Position-Rate (e.g. bb-fbsmc), every loop at the control rate, for any Scalar.
+namespace detail {
+/// The outer law of a pair LanePair flies: [P]'s cb and bb, and bbi.
+template <typename Scalar, PositionLaw Position> struct LaneOuter { using type = Backstepping<Scalar, Position>; };
+template <typename Scalar> struct LaneOuter<Scalar, PositionLaw::bio_backstepping_integral> {
+  using type = BioIntegralBackstepping<Scalar>;
+};
+}  // namespace detail
+
+/// The pair Position-Rate (e.g. bb-fbsmc, bbi-bsmc), every loop at the control rate, for any Scalar.
 template <typename Scalar_, PositionLaw Position, RateLaw Rate> class LanePair {
  public:
   using Scalar = Scalar_;
-  using Outer = Backstepping<Scalar, Position>;
+  using Outer = typename detail::LaneOuter<Scalar, Position>::type;
   using Attitude = SlidingMode<Scalar, Rate>;
   // The composer's own parameters and state (FixedPair's), stepped here in the lanes' sequence.
   using Params = typename Cascade<Outer, Attitude, false>::Params;
@@ -90,6 +100,7 @@ template <typename Scalar_, PositionLaw Position, RateLaw Rate> class LanePair {
     Outer::commit(state_.outer, outer_next, true, m, mixer);
     Attitude::commit(state_.attitude, attitude_next, mixer);
     output_.position = outer.position;
+    if constexpr (Outer::estimates_disturbance) output_.d_hat_W = outer.d_hat_W;
     output_.w_c_B = attitude.w_c_B;
     output_.rate = attitude.rate;
     output_.command = attitude.command;
@@ -114,7 +125,10 @@ template <typename Scalar_, PositionLaw Position, RateLaw Rate> class LanePair {
 // ---- lane i of the structs --------------------------------------------------------------------------------
 // One function per struct lists its members once: f(lane member, scalar member) for each. Fields that
 // choose a code path (PositionParams::mapping, AngleParams::command_rate_feedforward) are one value for
-// every lane: same_paths() tells whether drones can share a lane group.
+// every lane: same_paths() tells whether drones can share a lane group. Flags that are one value for every
+// drone of a group by construction (bbi's primed, has_prev, applied_count: every drone of a group starts at
+// t = 0 and steps with the others) are the group's, f.group(lane member, scalar member): set_lane leaves
+// them as they are, get_lane reads them.
 
 namespace detail {
 template <class A, class B, class F> void fields(ShuntingParams<A>& a, ShuntingParams<B>& b, F&& f) {
@@ -161,14 +175,27 @@ template <class A, class B, class F> void fields(RateState<A>& a, RateState<B>& 
   f(a.e_prev, b.e_prev), f(a.w_c_prev, b.w_c_prev), f(a.e_integral, b.e_integral);
   fields(a.sliding_filter, b.sliding_filter, f);
 }
+template <class A, class B, class F> void fields(BioIntegralParams<A>& a, BioIntegralParams<B>& b, F&& f) {
+  f(a.observer_rate_radps, b.observer_rate_radps), f(a.disturbance_bound_mps2, b.disturbance_bound_mps2);
+}
+template <class A, class B, class F> void fields(BioIntegralState<A>& a, BioIntegralState<B>& b, F&& f) {
+  fields(a.backstepping, b.backstepping, f), f(a.v_hat_W, b.v_hat_W);
+  fields(a.disturbance_filter, b.disturbance_filter, f), f.group(a.primed, b.primed);
+}
+template <class A, class B, class F> void fields(BioIntegralLawState<A>& a, BioIntegralLawState<B>& b, F&& f) {
+  fields(a.law, b.law, f), f(a.thrust_prev_N, b.thrust_prev_N), f(a.thrust_axis_prev_W, b.thrust_axis_prev_W);
+  f(a.applied_sum_W, b.applied_sum_W), f.group(a.has_prev, b.has_prev), f.group(a.applied_count, b.applied_count);
+}
 
 struct SetLane {
   int i;
   template <class L, class S> void operator()(L& lane, S& value) const noexcept { set_lane(lane, i, value); }
+  template <class U> void group(U&, const U&) const noexcept {}
 };
 struct GetLane {
   int i;
   template <class L, class S> void operator()(L& lane, S& value) const noexcept { value = get_lane(lane, i); }
+  template <class U> void group(const U& lanes, U& value) const noexcept { value = lanes; }
 };
 }  // namespace detail
 
