@@ -1,6 +1,7 @@
 // The batched engine (bioquad/sim/batch.hpp): each drone's metrics against the single-drone simulator's on
-// converging flights (the bound below), faults masked per drone, results independent of the lane
-// neighbours and of the threads, and what it refuses.
+// converging flights (the bound below), [P]'s pairs and bbi's, faults masked per drone, bbi's estimate
+// against the force it estimates, results independent of the lane neighbours and of the threads, and what
+// it refuses.
 #include <gtest/gtest.h>
 
 #include <bioquad/sim/batch.hpp>
@@ -229,6 +230,100 @@ TEST(Batch, ADronesResultDependsNeitherOnItsLaneNeighboursNorOnTheThreads) {
   EXPECT_EQ(one[5].metrics.thrust_effort_N2s, alone[0].metrics.thrust_effort_N2s);
 }
 
+/// The sweep's flights flown by bbi with the rate law `rate` (at 5 kHz for bsmc, as the robustness campaign
+/// flies it: [P]'s bsmc at 1 kHz chatters into the rotor limits).
+std::vector<Scenario> bbi_sweep(int n, std::uint64_t seed, RateLaw rate) {
+  std::vector<Scenario> flights = sweep(n, seed);
+  for (Scenario& s : flights) {
+    s.kind = {PositionLaw::bio_backstepping_integral, rate, AttitudeLaw::euler_angle_loop};
+    if (rate == RateLaw::bio_sliding_mode) s.control_rate_hz = 5000;
+  }
+  return flights;
+}
+
+TEST(Batch, BbiFlightsMetricsAreTheSingleDroneSimulatorsOneFaulting) {
+  // GIVEN four different flights of each bbi pair with [P]'s rate laws: in each group one drone whose
+  // disturbance bound B_d is below its force (its estimate sits at the bound) and one that leaves a tight
+  // tracking limit
+  std::vector<Scenario> flights;
+  std::uint64_t seed = 40;
+  for (RateLaw rate : {RateLaw::sliding_mode_sign, RateLaw::sliding_mode_saturation, RateLaw::bio_sliding_mode,
+                       RateLaw::bio_sliding_mode_firmware}) {
+    std::vector<Scenario> group = bbi_sweep(4, seed++, rate);
+    group[1].disturbance.force_W.constant = Vec3<double>(0.1, -0.08, 0.02);
+    group[1].controller.bio_integral.disturbance_bound_mps2 = Vec3<double>::Constant(0.2);
+    group[3].limits.tracking_error_max_m = 0.2;
+    group[3].initial_state.p_W.x() += 3;
+    flights.insert(flights.end(), group.begin(), group.end());
+  }
+  for (const Scenario& s : flights) ASSERT_FALSE(batch_unsupported(s).has_value()) << controller_name(s.kind);
+  // WHEN the batched engine flies them, and the single-drone simulator each one
+  const std::vector<BatchRun> runs = run_batch(flights);
+  double worst = 0;
+  for (std::size_t i = 0; i < flights.size(); ++i) {
+    const Single want = single(flights[i]);
+    const BatchRun& got = runs[i];
+    const std::string name = std::string(controller_name(flights[i].kind)) + " flight " + std::to_string(i);
+    // THEN the status (and a fault's cause and time) and every summary metric agree, to 1e-9 relative
+    ASSERT_EQ(got.result.status, want.result.status) << name << ": " << got.result.fault;
+    ASSERT_EQ(got.result.status, i % 4 == 3 ? RunStatus::fault : RunStatus::complete) << name;
+    EXPECT_EQ(got.result.cause, want.result.cause) << name;
+    EXPECT_EQ(got.result.fault_t_s, want.result.fault_t_s) << name;
+    EXPECT_EQ(got.metrics.samples, want.metrics.samples) << name;
+    for (const MetricField& m : summary_metrics()) {
+      const std::optional<double> a = m.of(got.metrics), b = m.of(want.metrics);
+      ASSERT_EQ(a.has_value(), b.has_value()) << name << ": " << m.key;
+      if (!a) continue;
+      EXPECT_LE(relative(*a, *b), 1e-9) << name << ": " << m.key << " " << *a << " against " << *b;
+      worst = std::max(worst, relative(*a, *b));
+    }
+    // and the drone with B_d below its force spends time with its estimate at the bound (the others too
+    // little to count before their estimate settles, if at all)
+    if (i % 4 == 1) {
+      EXPECT_GT(got.metrics.time_at_position_integral_limit_s, 1.0) << name;
+    }
+  }
+  std::printf("bbi: largest relative difference of a metric: %.3g\n", worst);
+}
+
+/// The last sample's disturbance estimate and position error of a flight.
+struct LastSample final : SampleObserver {
+  Vec3<double> d_hat_W = Vec3<double>::Zero(), e_W = Vec3<double>::Zero();
+  bool on_sample(const Sample& s) override {
+    d_hat_W = s.control.d_hat_W;
+    e_W = s.reference.p_W - s.state.p_W;
+    return true;
+  }
+};
+
+TEST(Batch, BbisObserverEstimatesAConstantForceAndRejectsIt) {
+  // GIVEN [P]'s helix for 20 s on the nominal vehicle, flown by bbi-fbsmc and by bb-fbsmc, each with and
+  // without a constant force of 0.3 m/s^2 per horizontal axis, in one batch
+  std::vector<Scenario> flights;
+  for (PositionLaw outer : {PositionLaw::bio_backstepping_integral, PositionLaw::bio_backstepping})
+    for (double force : {0.3, 0.0}) {
+      Scenario s = plain(20);
+      s.kind.position = outer;
+      s.disturbance.force_W.constant = Vec3<double>(force, -force, 0) * s.vehicle.mass_kg;
+      flights.push_back(s);
+    }
+  LastSample last[4];
+  BatchOptions o;
+  o.observers = {&last[0], &last[1], &last[2], &last[3]};
+  const std::vector<BatchRun> runs = run_batch(flights, o);
+  for (const BatchRun& r : runs) ASSERT_EQ(r.result.status, RunStatus::complete);
+  // THEN bbi's estimate is the force per unit mass (to 1 %: the controller's model is the plant) ...
+  const Vec3<double> d_W = flights[0].disturbance.force_W.constant / flights[0].vehicle.mass_kg;
+  EXPECT_LT((last[0].d_hat_W - d_W).norm(), 0.01 * d_W.norm()) << last[0].d_hat_W.transpose();
+  EXPECT_LT(last[1].d_hat_W.norm(), 1e-3 * d_W.norm());
+  EXPECT_EQ(last[2].d_hat_W, Vec3<double>::Zero());
+  // ... and the force moves bbi's position by a tenth of what it moves bb's at most (bb's shunting filter
+  // on e_V leaks, A_V > 0: it holds a force with a steady error)
+  const double moved_bbi = (last[0].e_W - last[1].e_W).norm(), moved_bb = (last[2].e_W - last[3].e_W).norm();
+  std::printf("the force moves the position by %.3g m under bbi, %.3g m under bb\n", moved_bbi, moved_bb);
+  EXPECT_LT(moved_bbi, 0.1 * moved_bb);
+}
+
 TEST(Batch, WhatItCannotFlyIsRefusedWithTheFlightAndTheReason) {
   std::vector<Scenario> flights = sweep(3, 1);
   flights[2].method = Method::adams;  // CVODE: the single-drone simulator's only
@@ -241,6 +336,8 @@ TEST(Batch, WhatItCannotFlyIsRefusedWithTheFlightAndTheReason) {
   }
   Scenario lee = plain();
   lee.kind = {PositionLaw::geometric, RateLaw::bio_sliding_mode, AttitudeLaw::geometric};
+  EXPECT_TRUE(batch_unsupported(lee).has_value());
+  lee.kind.position = PositionLaw::bio_backstepping_integral;  // bbi-lee: an attitude law on SO(3)
   EXPECT_TRUE(batch_unsupported(lee).has_value());
   EXPECT_FALSE(batch_unsupported(plain()).has_value());
 }

@@ -1,5 +1,5 @@
-// The batched engine (batch.hpp, docs/batch.md): lane groups of four drones, [P]'s pairs and the plant in
-// Lane<double, 4> (lane.hpp, lane_pair.hpp), classical RK4 at a fixed step, threads over the groups.
+// The batched engine (batch.hpp, docs/batch.md): lane groups of four drones, the pairs of lane_pair.hpp and
+// the plant in Lane<double, 4> (lane.hpp), classical RK4 at a fixed step, threads over the groups.
 #include <bioquad/sim/batch.hpp>
 
 #include <bioquad/sim/lane_streams.hpp>
@@ -192,6 +192,7 @@ struct LaneNoise {
 struct LaneMetrics {
   MetricsConfig config;  ///< the scalars of the configuration (transient, radius, deadband, tolerance)
   L rotor_min = 0, rotor_max = 0, drag_coeff = 0;  ///< per drone: metrics_config()'s
+  Vec3<L> bio_limit = Vec3<L>::Zero();             ///< per drone: bio_integral_limit_share B_d (0: no bbi bound)
   L samples = 0, samples_after = 0, t_first = 0, t_last = 0;
   /// The sums of squared errors: lane-wise while every square fits (SumOfSquares' plain sum, bit for bit),
   /// per drone by SumOfSquares from the first that would overflow on.
@@ -229,6 +230,7 @@ struct LaneMetrics {
     rotor_max.set(i, c.rotor_speed_max_radps);
     drag_coeff.set(i, c.drag_coeff);
     set_lane(v_c_prev, i, c.v_initial_W);
+    set_lane(bio_limit, i, Vec3<double>(c.bio_integral_limit_share * c.bio_integral_bound_mps2));
   }
 
   void add(M live, double t, double dt, const L& e, const ReferenceSample<L>& ref, const PlantState<L>& x,
@@ -298,8 +300,11 @@ struct LaneMetrics {
     for (int j = 0; j < 4; ++j) at_limit = at_limit || w[j] <= rotor_min + tol || w[j] >= rotor_max - tol;
     pending_at_limit = select(live, at_limit, pending_at_limit);
     pending_tilt_limited = select(live, u.position.target.tilt_limited, pending_tilt_limited);
-    // [P]'s pairs: no bbi bound, and no integral of their own that is bounded
-    pending_position_integral = select(live, M(u.position.integral_limited), pending_position_integral);
+    // bbi's estimate at its bound (interval_cost's test per axis; [P]'s pairs have none: a limit of 0)
+    M position_integral(u.position.integral_limited);
+    for (int a = 0; a < 3; ++a)
+      position_integral = position_integral || (bio_limit[a] > L(0) && abs(u.d_hat_W[a]) >= bio_limit[a]);
+    pending_position_integral = select(live, position_integral, pending_position_integral);
     pending_rate_integral = select(live, M(u.rate_integral_limited), pending_rate_integral);
   }
 
@@ -412,6 +417,8 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
     set_lane(prm.model, i, c.model);
     set_lane(prm.outer.position, i, c.position);
     set_lane(prm.outer.derived, i, PositionDerived<double>::of(c.position));
+    if constexpr (Position == PositionLaw::bio_backstepping_integral)
+      set_lane(prm.outer.bio_integral, i, c.bio_integral);
     set_lane(prm.attitude.angle, i, c.angle);
     set_lane(prm.attitude.rate, i, c.rate);
     set_lane(plant, i, s.vehicle);
@@ -442,7 +449,7 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
     live.set(i, false);
     // the lane flies on from the start, finite and on the common paths, and is no longer reported
     set_lane(x, i, get_lane(x0, i));
-    set_lane(pair.state().outer, i, PositionState<double>{});
+    set_lane(pair.state().outer, i, typename LanePair<double, Position, Rate>::Outer::State{});
     set_lane(pair.state().attitude.angle, i, AngleState<double>{});
     set_lane(pair.state().attitude.rate, i, RateState<double>{});
   };
@@ -583,9 +590,14 @@ template <PositionLaw P> GroupFn group_fn_for_rate(RateLaw r) {
   return nullptr;
 }
 GroupFn group_fn(ControllerKind k) {
-  return k.position == PositionLaw::conventional_backstepping
-             ? group_fn_for_rate<PositionLaw::conventional_backstepping>(k.rate)
-             : group_fn_for_rate<PositionLaw::bio_backstepping>(k.rate);
+  switch (k.position) {
+    case PositionLaw::conventional_backstepping:
+      return group_fn_for_rate<PositionLaw::conventional_backstepping>(k.rate);
+    case PositionLaw::bio_backstepping_integral:
+      return group_fn_for_rate<PositionLaw::bio_backstepping_integral>(k.rate);
+    default:
+      return group_fn_for_rate<PositionLaw::bio_backstepping>(k.rate);
+  }
 }
 
 /// f(i) for i in [0, count) over `threads` workers, each taking the next index.
@@ -608,11 +620,14 @@ template <class F> void parallel_for(std::size_t count, unsigned threads, F&& f)
 }  // namespace
 
 std::optional<std::string> batch_unsupported(const Scenario& s) {
-  const bool psp =
+  const bool flown =
       s.kind.attitude == AttitudeLaw::euler_angle_loop &&
-      (s.kind.position == PositionLaw::conventional_backstepping || s.kind.position == PositionLaw::bio_backstepping);
-  if (!psp)
-    return std::string("controller ") + controller_name(s.kind) + ": the batched engine flies [P]'s pairs (cb-*, bb-*)";
+      (s.kind.position == PositionLaw::conventional_backstepping || s.kind.position == PositionLaw::bio_backstepping ||
+       s.kind.position == PositionLaw::bio_backstepping_integral);
+  if (!flown)
+    return std::string("controller ") + controller_name(s.kind) +
+           ": the batched engine flies [P]'s pairs and bbi's with [P]'s rate laws (cb-*, bb-*, bbi-smc, bbi-sat, "
+           "bbi-bsmc, bbi-fbsmc)";
   if (s.loop_rates.position_rate_hz || s.loop_rates.attitude_rate_hz) return std::string("loops at their own rates");
   if (!std::holds_alternative<Helix<double>>(s.reference))
     return std::string("reference: the batched engine flies the helix");
