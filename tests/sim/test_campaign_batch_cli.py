@@ -20,8 +20,9 @@ CAMPAIGN = sys.argv[1]
 del sys.argv[1:2]
 
 # The disturbed helix (its start 8 m off), a heavier or lighter vehicle, position noise, a tracking limit
-# just above the start's error and a tilt limit: some flights of each pair fault, most complete. lee is not
-# one of [P]'s pairs: the batched engine refuses it and the simulator flies it.
+# just above the start's error and a tilt limit: some flights of bb-fbsmc and cb-sat fault, most complete;
+# bbi-fbsmc brings its disturbance estimate. lee is not a pair the batched engine flies: the engine refuses
+# it and the simulator flies it.
 SPEC = """schema_version = 1
 name = "batch-cli"
 scenario = "disturbed"
@@ -29,7 +30,7 @@ flights = 10
 seed = 11
 duration_s = 2
 control_rate_hz = 1000
-controllers = ["bb-fbsmc", "cb-sat", "lee"]
+controllers = ["bb-fbsmc", "cb-sat", "bbi-fbsmc", "lee"]
 [[vary]]
 key = "vehicle.mass_kg"
 distribution = "uniform"
@@ -100,7 +101,7 @@ class BatchCampaignCli(CampaignCliCase):
         self.campaign(self.spec, "--engine", "batch", "--out", batch)
         s, b = table(scalar), table(batch)
         self.assertEqual(s.keys(), b.keys())
-        self.assertEqual(len(s), 30)
+        self.assertEqual(len(s), 40)
         self.assertNotIn("engine", next(iter(s.values())))
         statuses = set()
         for key, row in b.items():
@@ -148,7 +149,7 @@ class BatchCampaignCli(CampaignCliCase):
         out = self.dir / "rows.csv"
         self.bad([self.spec, "--engine", "turbo", "--out", out], ["--engine", "'turbo'", "scalar or batch"])
         lee = self.dir / "lee.toml"
-        lee.write_text(SPEC.replace('["bb-fbsmc", "cb-sat", "lee"]', '["lee", "px4"]'))
+        lee.write_text(SPEC.replace('["bb-fbsmc", "cb-sat", "bbi-fbsmc", "lee"]', '["lee", "px4"]'))
         self.bad([lee, "--engine", "batch", "--out", out], ["--engine batch", "no flight", "lee"])
         self.assertFalse(out.exists())
         self.campaign(self.spec, "--out", out)
