@@ -56,7 +56,8 @@ BOUND = 1e-9
 # pair of bioquad_sim --list on the gusty helix with motor lag, noise and a varied gust. In the test it is
 # flown for 3 s with the gust moved into them (it starts in [0.5, 2] s instead of [21, 26] s).
 ROBUSTNESS = Path(__file__).resolve().parents[2] / "examples" / "campaigns" / "robustness.toml"
-PAIRS = {f"{p}-{r}" for p in ("cb", "bb") for r in ("smc", "sat", "bsmc", "fbsmc")}  # [P]'s: the batched engine's
+# the pairs the batched engine flies: [P]'s, and bbi's with [P]'s rate laws
+PAIRS = {f"{p}-{r}" for p in ("cb", "bb", "bbi") for r in ("smc", "sat", "bsmc", "fbsmc")}
 
 
 def table(path):
@@ -141,7 +142,7 @@ class BatchCampaignCli(CampaignCliCase):
         self.assertEqual(s.keys(), b.keys())
         self.assertEqual(len(s), 38)  # flights 0 and 1 of each of the 19 pairs
         for key, row in b.items():
-            # each row says which engine flew it: the batched engine [P]'s pairs, the simulator the others
+            # each row says which engine flew it: the batched engine its pairs, the simulator the others
             engine = row.pop("engine")
             self.assertEqual(engine, "batch" if key[1] in PAIRS else "scalar", key)
             if engine == "scalar":
@@ -150,7 +151,7 @@ class BatchCampaignCli(CampaignCliCase):
             # The literal BSMC pairs at 5 kHz are not converging flights here: they start 8 m off and ride
             # the rotor limits, where one ulp moves the single-drone simulator's own metrics by 1e-3
             # (test_batch, TheLiteralBsmcPairsAt5kHz...): the same samples and outcome, no bound on the numbers.
-            literal = key[1] in ("cb-bsmc", "bb-bsmc")
+            literal = key[1] in ("cb-bsmc", "bb-bsmc", "bbi-bsmc")
             for col, want in s[key].items():
                 got = row[col]
                 if col in ("controller", "reason", "status", "pass", "fault_cause", "samples", "noise_seed") or want == "":
