@@ -8,13 +8,14 @@
 #   scripts/bench_batch.sh            the figures of the docs
 #   QUICK=1 scripts/bench_batch.sh    a fast pass (checks the script; prints, writes nothing to docs/)
 #
-# Environment: BUILD_DIR (default build/release); CRAZYFLOW_VENV (default build/crazyflow-venv: created with
-# `pip install crazyflow==0.4.0` when missing; set it to an empty string to skip crazyflow).
+# Environment: BUILD_DIR (default build/lanes: the release preset with -DBIOQUAD_LANE_AVX2=ON, configured
+# when missing, as docs/benchmarks.md's figures are measured); CRAZYFLOW_VENV (default build/crazyflow-venv:
+# created with `pip install crazyflow==0.4.0` when missing; set it to an empty string to skip crazyflow).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-BUILD_DIR=${BUILD_DIR:-build/release}
+BUILD_DIR=${BUILD_DIR:-build/lanes}
 CRAZYFLOW_VENV=${CRAZYFLOW_VENV-build/crazyflow-venv}
-if [ ! -f "$BUILD_DIR/build.ninja" ]; then cmake --preset release >/dev/null; fi
+if [ ! -f "$BUILD_DIR/build.ninja" ]; then cmake --preset release -B "$BUILD_DIR" -DBIOQUAD_LANE_AVX2=ON >/dev/null; fi
 cmake --build "$BUILD_DIR" -j2 --target bioquad_campaign bioquad_batch_bench _core >/dev/null
 python=python3
 if [ -x .venv/bin/python ]; then python=.venv/bin/python; fi
@@ -31,5 +32,5 @@ if [ "${QUICK:-0}" = 1 ]; then
     --robustness examples/campaigns/robustness.toml --reps 1 --env-steps 20 --commit "$(git rev-parse --short HEAD)"
 fi
 exec nice -n 10 "$python" bench/batch_bench.py --build "$BUILD_DIR" "${cf_args[@]}" --flights 200 --duration 10 \
-  --robustness examples/campaigns/robustness.toml --reps 3 --env-steps 200 --callgrind --doc docs/benchmarks.md \
+  --robustness examples/campaigns/robustness.toml --reps 5 --env-steps 200 --callgrind --doc docs/benchmarks.md \
   --json docs/batch_bench.json --commit "$(git rev-parse --short HEAD)"
