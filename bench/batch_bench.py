@@ -9,7 +9,7 @@ Measured, each as the median of --reps repetitions on this machine:
 - the robustness slice, the work scripts/campaign_bench.sh measures (shard 1/500 of
   examples/campaigns/robustness.toml: every pair, noise, gust, motor lag, BSMC at 5 kHz), --threads 2, with
   --engine scalar and --engine batch, how many of its rows and drone-steps flew on lanes (the others fall
-  back to the simulator), and the same slice cut to [P]'s pairs (the rows the batched engine flies);
+  back to the simulator), and the same slice cut to the pairs the batched engine flies (PAIRS);
 - the batched engine alone on the same flights (bioquad_batch_bench), 1 and 2 threads;
 - bioquad.gym.QuadrotorVectorEnv at 1024 drones, step() from Python with fixed actions, env-steps per second;
 - crazyflow 0.4 in its own virtual environment (--crazyflow-python): its Gymnasium vector env at 1024 envs
@@ -109,7 +109,8 @@ CAMPAIGN_PARTS = [
 ]
 
 
-PAIRS = [f"{p}-{r}" for p in ("cb", "bb") for r in ("smc", "sat", "bsmc", "fbsmc")]  # what the lanes fly
+# what the lanes fly: [P]'s pairs and bbi's with [P]'s rate laws
+PAIRS = [f"{p}-{r}" for p in ("cb", "bb", "bbi") for r in ("smc", "sat", "bsmc", "fbsmc")]
 
 
 def rows_of(path):
@@ -119,7 +120,7 @@ def rows_of(path):
 
 def robustness_text(spec, pairs_only=False, duration=None):
     """The robustness campaign file's text with its scenario's path made absolute (to be written elsewhere),
-    with pairs_only its controllers cut to [P]'s pairs (the campaign's own entries for them: the literal BSMC
+    with pairs_only its controllers cut to PAIRS (the campaign's own entries for them: the literal BSMC
     pairs at 5 kHz), with duration its flights that long."""
     text = re.sub(r'^scenario = "([^"]*)"', lambda s: f'scenario = "{(spec.parent / s.group(1)).resolve()}"',
                   spec.read_text(), count=1, flags=re.M)
@@ -186,7 +187,7 @@ def callgrind_robustness(campaign, spec, tmp, shard):
 
 def robustness(exe, spec, tmp, reps, shard):
     """The robustness slice with both engines, the rows and drone-steps that flew on lanes, and the same
-    slice cut to [P]'s pairs (a copy of the campaign file in tmp: its controllers replaced, its scenario's
+    slice cut to PAIRS (a copy of the campaign file in tmp: its controllers replaced, its scenario's
     path made absolute)."""
     pairs = tmp / "robustness_pairs.toml"
     pairs.write_text(robustness_text(spec, pairs_only=True))
@@ -335,7 +336,7 @@ def robustness_rows(rob):
             f"`--engine batch` | {fmt(rob['slice_scalar']['drone_steps_per_s_median'])} | "
             f"{fmt(sl['drone_steps_per_s_median'])}: {sl['rows_on_lanes']} of its {sl['rows']} rows and "
             f"{sl['drone_steps_on_lanes'] / sl['drone_steps']:.0%} of its drone-steps on lanes | - |",
-            f"| the same slice cut to [P]'s pairs (its {pb['rows']} rows the batched engine flies) | "
+            f"| the same slice cut to the pairs the batched engine flies ({pb['rows']} rows) | "
             f"{fmt(rob['pairs_scalar']['drone_steps_per_s_median'])} | {fmt(pb['drone_steps_per_s_median'])} | - |"]
 
 
@@ -349,8 +350,8 @@ def robustness_note(rob, cg=None):
         p, q = cg["pairs"], cg["slice"]
         table = ["Where the instructions of a drone-step of the robustness slice on `--engine batch` go (callgrind, "
                  "one thread, the marginal cost: its flights cut to 1 s and 2 s, their difference), for the whole "
-                 "slice and for its rows of [P]'s pairs:", "",
-                 "| part | whole slice | [P]'s pairs |", "|---|---|---|"]
+                 "slice and for its rows of the pairs the batched engine flies:", "",
+                 "| part | whole slice | the lanes' pairs |", "|---|---|---|"]
         for key, label in [("fallback", "the other pairs on the single-drone simulator"),
                            ("lanes", "the lane groups' flights"),
                            ("plant", "  plant (motor lag, gust: integrate_continuous)"),
@@ -368,7 +369,7 @@ def robustness_note(rob, cg=None):
     wall = statistics.median(sl["wall_s"])
     lanes_s = sl["drone_steps_on_lanes"] / pb["drone_steps_per_s_median"]
     rest = sl["drone_steps"] - sl["drone_steps_on_lanes"]
-    return [f"The robustness slice's other pairs (`lee`, `px4`, `bbi-*`, `*-indi`, `*-lee`: {sl['rows'] - sl['rows_on_lanes']} "
+    return [f"The robustness slice's other pairs (`lee`, `px4`, `*-lee`, `*-indi`: {sl['rows'] - sl['rows_on_lanes']} "
             f"rows, {rest / sl['drone_steps']:.0%} of its drone-steps) fall back to the single-drone simulator "
             f"(docs/batch.md, \"What it flies\"). At the rate of the pairs-only run its lane rows take about "
             f"{lanes_s:.2f} s of the batch run's {wall:.2f} s, so the fallback takes the rest: it bounds the slice's "
