@@ -2,6 +2,7 @@
 // the plant in Lane<double, 4> (lane.hpp), classical RK4 at a fixed step, threads over the groups.
 #include <bioquad/sim/batch.hpp>
 
+#include <bioquad/sim/flatten.hpp>
 #include <bioquad/sim/lane_streams.hpp>
 #include <bioquad/sim/safety_limits.hpp>
 #include <bioquad/sim/sensor_noise.hpp>
@@ -117,8 +118,8 @@ EulerTrig<L> trig_near(const EulerTrig<L>& t0, const Vec3<L>& euler0, const Vec3
 /// operations, the rotors' wrench computed once for the four right-hand sides (the input is held), and
 /// the sines and cosines of stages 2-4 from those of the step's start (trig_near) instead of anew: the
 /// same values to rounding (docs/batch.md).
-[[gnu::flatten]] PlantState<L> rk4_lanes(const VehicleParams<L>& v, const Wrench<L>& w, const PlantState<L>& x,
-                                         const PlantInput<L>& u, L h) {
+BIOQUAD_SIM_FLATTEN PlantState<L> rk4_lanes(const VehicleParams<L>& v, const Wrench<L>& w, const PlantState<L>& x,
+                                            const PlantInput<L>& u, L h) {
   const L h2 = h / L(2);
   const EulerTrig<L> t0 = EulerTrig<L>::of(x.attitude());
   PlantState<L> k1, k2, k3, k4;
@@ -254,7 +255,7 @@ template <bool Lag> struct LaneSegment {
   /// Classical RK4 as the single-drone simulator's (runge_kutta.cpp: the same stage times and sums), or
   /// Dormand-Prince 5 at the same fixed step (dopri5_step's tableau), over [t0, t1] in `steps` steps; the
   /// stages' sines and cosines from those of the step's start, as rk4_lanes takes them.
-  [[gnu::flatten]] Vec integrate(Method method, Vec y, double t0, double t1, int steps) const noexcept {
+  BIOQUAD_SIM_FLATTEN Vec integrate(Method method, Vec y, double t0, double t1, int steps) const noexcept {
     const double h = (t1 - t0) / double(steps);
     const auto c = [](double a) { return L(a); };
     for (int i = 0; i < steps; ++i) {

@@ -4,18 +4,10 @@
 /// state vector's layout and the right-hand side with the inputs held (zero-order hold) and the smooth
 /// disturbance terms and the wind evaluated at t. Private to src/sim.
 
+#include <bioquad/sim/flatten.hpp>
 #include <bioquad/sim/smooth_disturbance.hpp>
 
 #include <bioquad/sim/scenario.hpp>
-
-/// [[gnu::flatten]] on the integrators' hot functions: the whole call tree inlined, for speed. A
-/// sanitizer build instruments every inlined copy, which took GCC over 15 CPU minutes for
-/// runge_kutta.cpp alone; there the attribute is dropped (same arithmetic, only calls remain).
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define BIOQUAD_SIM_FLATTEN
-#else
-#define BIOQUAD_SIM_FLATTEN [[gnu::flatten]]
-#endif
 
 namespace bioquad::sim {
 
