@@ -80,27 +80,6 @@ Vec4<L> within_limits(const Vec4<L>& w, const VehicleParams<L>& v) {
   return w.cwiseMax(v.rotor_speed_min_radps).cwiseMin(v.rotor_speed_max_radps);
 }
 
-/// One Dormand-Prince 5(4) step (Dormand and Prince 1980, "A family of embedded Runge-Kutta formulae",
-/// J. Comput. Appl. Math. 6(1)) of the plant over h_s with the input held: its fifth-order solution at a
-/// fixed step, without the embedded error estimate (the right-hand side is autonomous with the input held).
-PlantState<L> dopri5_step(const VehicleParams<L>& v, const RotorAllocation<L>& mixer, const PlantState<L>& x,
-                          const PlantInput<L>& u, double h) {
-  using Packed = PlantState<L>::Packed;
-  const auto f = [&](const Packed& s) { return derivative(v, mixer, PlantState<L>::unpack(s), u).pack(); };
-  const auto c = [h](double a) { return L(h * a); };
-  const Packed y = x.pack();
-  const Packed k1 = f(y);
-  const Packed k2 = f(y + c(1.0 / 5) * k1);
-  const Packed k3 = f(y + c(3.0 / 40) * k1 + c(9.0 / 40) * k2);
-  const Packed k4 = f(y + c(44.0 / 45) * k1 + c(-56.0 / 15) * k2 + c(32.0 / 9) * k3);
-  const Packed k5 =
-      f(y + c(19372.0 / 6561) * k1 + c(-25360.0 / 2187) * k2 + c(64448.0 / 6561) * k3 + c(-212.0 / 729) * k4);
-  const Packed k6 = f(y + c(9017.0 / 3168) * k1 + c(-355.0 / 33) * k2 + c(46732.0 / 5247) * k3 + c(49.0 / 176) * k4 +
-                      c(-5103.0 / 18656) * k5);
-  return PlantState<L>::unpack(y + c(35.0 / 384) * k1 + c(500.0 / 1113) * k3 + c(125.0 / 192) * k4 +
-                               c(-2187.0 / 6784) * k5 + c(11.0 / 84) * k6);
-}
-
 /// x + c k, member by member (PlantState::Packed's coefficients, in its operations).
 PlantState<L> stage(const PlantState<L>& x, L c, const PlantState<L>& k) {
   return {x.p_W + c * k.p_W, x.v_W + c * k.v_W, x.euler + c * k.euler, x.w_B + c * k.w_B};
@@ -136,21 +115,6 @@ BIOQUAD_SIM_FLATTEN PlantState<L> rk4_lanes(const VehicleParams<L>& v, const Wre
   };
   return {x.p_W + h6 * sum(k1.p_W, k2.p_W, k3.p_W, k4.p_W), x.v_W + h6 * sum(k1.v_W, k2.v_W, k3.v_W, k4.v_W),
           x.euler + h6 * sum(k1.euler, k2.euler, k3.euler, k4.euler), x.w_B + h6 * sum(k1.w_B, k2.w_B, k3.w_B, k4.w_B)};
-}
-
-/// One control period [t0, t1] in `steps` equal steps, the input held: RK4 as the single-drone simulator's
-/// (runge_kutta.cpp), or Dormand-Prince 5 at the same fixed step; h = (t1 - t0) / steps.
-PlantState<L> integrate(Method method, const VehicleParams<L>& v, const RotorAllocation<L>& mixer,
-                        const PlantState<L>& x, const PlantInput<L>& u, double t0, double t1, int steps) {
-  const double h = (t1 - t0) / double(steps);
-  PlantState<L> y = x;
-  if (method == Method::dopri5) {
-    for (int i = 0; i < steps; ++i) y = dopri5_step(v, mixer, y, u, h);
-    return y;
-  }
-  const Wrench<L> w = mixer.wrench(u.rotor_speed_radps);
-  for (int i = 0; i < steps; ++i) y = rk4_lanes(v, w, y, u, L(h));
-  return y;
 }
 
 /// The group's sensor noise: each drone's standard deviations and its stream (its SensorModel's:
@@ -253,7 +217,9 @@ template <bool Lag> struct LaneSegment {
   }
 
   /// Classical RK4 as the single-drone simulator's (runge_kutta.cpp: the same stage times and sums), or
-  /// Dormand-Prince 5 at the same fixed step (dopri5_step's tableau), over [t0, t1] in `steps` steps; the
+  /// Dormand-Prince 5 at the same fixed step (Dormand and Prince 1980, "A family of embedded Runge-Kutta
+  /// formulae", J. Comput. Appl. Math. 6(1): its fifth-order solution without the embedded error estimate),
+  /// over [t0, t1] in `steps` steps; the
   /// stages' sines and cosines from those of the step's start, as rk4_lanes takes them.
   BIOQUAD_SIM_FLATTEN Vec integrate(Method method, Vec y, double t0, double t1, int steps) const noexcept {
     const double h = (t1 - t0) / double(steps);
@@ -305,6 +271,23 @@ void integrate_continuous(Method method, const VehicleParams<L>& v, const RotorA
     const LaneSegment<false> segment{v, mixer, u, mixer.wrench(u.rotor_speed_radps), tau, acting};
     x = PlantState<L>::unpack(segment.integrate(method, x.pack(), t0, t1, steps));
   }
+}
+
+/// One control period [t0, t1] in `steps` equal steps, the input held, no motor lag and no smooth
+/// disturbance: RK4 as the single-drone simulator's (runge_kutta.cpp) by rk4_lanes, or Dormand-Prince 5 at
+/// the same fixed step (LaneSegment's); h = (t1 - t0) / steps.
+PlantState<L> integrate(Method method, const VehicleParams<L>& v, const RotorAllocation<L>& mixer,
+                        const PlantState<L>& x, const PlantInput<L>& u, double t0, double t1, int steps) {
+  const Wrench<L> w = mixer.wrench(u.rotor_speed_radps);
+  if (method == Method::dopri5) {
+    const L no_lag = 0;
+    const LaneSegment<false> segment{v, mixer, u, w, no_lag, nullptr};
+    return PlantState<L>::unpack(segment.integrate(method, x.pack(), t0, t1, steps));
+  }
+  const double h = (t1 - t0) / double(steps);
+  PlantState<L> y = x;
+  for (int i = 0; i < steps; ++i) y = rk4_lanes(v, w, y, u, L(h));
+  return y;
 }
 
 /// Every summary metric, accumulated lane-wise as MetricsAccumulator::on_sample does (metrics.cpp, the
