@@ -147,10 +147,30 @@ ROBUSTNESS_PARTS = [
 ]
 
 
+def inclusive_costs(cmd, data):
+    """cmd run under callgrind (its profile into data): the program's total instructions, and (inclusive
+    instructions, function) for every function of callgrind_annotate's report."""
+    subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={data}", *cmd],
+                   capture_output=True, text=True, check=True)
+    rep = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", str(data)],
+                         capture_output=True, text=True).stdout
+    total, functions = 0, []
+    for line in rep.splitlines():
+        m = re.match(r"\s*([\d,]+)\s+\(\s*[\d.]+%\)\s+(.*)", line)
+        if not m:
+            continue
+        ir, name = int(m.group(1).replace(",", "")), m.group(2)
+        if "PROGRAM TOTALS" in name:
+            total = ir
+        else:
+            functions.append((ir, name))
+    return total, functions
+
+
 def callgrind_robustness(campaign, spec, tmp, shard):
     """Marginal instructions per drone-step of the robustness slice on --engine batch (one thread) by part:
-    two runs with its flights cut to 1 s and 2 s, their difference; of the whole slice and of its [P]'s
-    pairs."""
+    two runs with its flights cut to 1 s and 2 s, their difference; of the whole slice and of its rows of
+    PAIRS."""
     if shutil.which("valgrind") is None or shutil.which("callgrind_annotate") is None:
         return None
     out = {}
@@ -160,19 +180,11 @@ def callgrind_robustness(campaign, spec, tmp, shard):
             file, rows, data = (tmp / f"cgr_{key}{seconds}.{ext}" for ext in ("toml", "csv", "out"))
             file.write_text(robustness_text(spec, pairs_only, seconds))
             rows.unlink(missing_ok=True)
-            subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={data}", str(campaign), str(file),
-                            "--out", str(rows), "--quiet", "--threads", "1", "--shard", shard, "--engine", "batch"],
-                           capture_output=True, text=True, check=True)
-            rep = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", str(data)],
-                                 capture_output=True, text=True).stdout
-            costs = dict.fromkeys(["total"] + [k for k, _ in ROBUSTNESS_PARTS], 0)
-            for line in rep.splitlines():
-                m = re.match(r"\s*([\d,]+)\s+\(\s*[\d.]+%\)\s+(.*)", line)
-                if not m:
-                    continue
-                ir, name = int(m.group(1).replace(",", "")), m.group(2)
-                if "PROGRAM TOTALS" in name:
-                    costs["total"] = ir
+            total, functions = inclusive_costs([str(campaign), str(file), "--out", str(rows), "--quiet", "--threads",
+                                                "1", "--shard", shard, "--engine", "batch"], data)
+            costs = dict.fromkeys([k for k, _ in ROBUSTNESS_PARTS], 0)
+            costs["total"] = total
+            for ir, name in functions:
                 for part, function in ROBUSTNESS_PARTS:
                     if function in name and (part != "controller" or "::update(" in name):
                         costs[part] += ir
@@ -228,18 +240,9 @@ def callgrind(exe, tmp, campaign=None):
             cmd = [str(campaign), str(spec), "--out", str(rows), "--quiet", "--threads", "1", "--engine", "batch"]
         else:
             cmd = [str(exe), "--flights", "8", "--duration", str(seconds), "--reps", "1"]
-        subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={data}", *cmd],
-                       capture_output=True, text=True, check=True)
-        rep = subprocess.run(["callgrind_annotate", "--inclusive=yes", "--threshold=100", str(data)],
-                             capture_output=True, text=True).stdout
-        costs = {"total": 0}
-        for line in rep.splitlines():
-            m = re.match(r"\s*([\d,]+)\s+\(\s*[\d.]+%\)\s+(.*)", line)
-            if not m:
-                continue
-            ir, name = int(m.group(1).replace(",", "")), m.group(2)
-            if "PROGRAM TOTALS" in name:
-                costs["total"] = ir
+        total, functions = inclusive_costs(cmd, data)
+        costs = {"total": total}
+        for ir, name in functions:
             for key, function in parts:
                 if function in name and key not in costs:
                     costs[key] = ir
