@@ -185,89 +185,105 @@ TYPED_TEST(LaneTest, SelectionIsTheScalarTernaryLaneByLane) {
   }
 }
 
-template <typename T, PositionLaw P = PositionLaw::bio_backstepping, RateLaw R = RateLaw::bio_sliding_mode_firmware>
-using Pair = LanePair<T, P, R>;
-/// The scalar cascade of the same pair with every loop at the control rate (FixedPair for cb and bb).
-template <typename T, PositionLaw P, RateLaw R>
-using ScalarPair = Cascade<typename LanePair<T, P, R>::Outer, typename LanePair<T, P, R>::Attitude, false>;
+/// The pairs the lane tests fly, each as PairOf<Scalar> (a LaneCascade).
+template <PositionLaw P, RateLaw R> struct EulerPair { template <typename S> using type = LanePair<S, P, R>; };
+template <typename S> using BbFbsmc = LanePair<S, PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode_firmware>;
+template <typename S>
+using BbiFbsmc = LanePair<S, PositionLaw::bio_backstepping_integral, RateLaw::bio_sliding_mode_firmware>;
+template <typename S> using Lee = LaneCascade<GeometricPosition<S>, GeometricAttitude<S>>;
+template <typename S>
+using CbLee = LaneCascade<Backstepping<S, PositionLaw::conventional_backstepping>, GeometricAttitude<S>>;
+template <typename S> using BbiLee = LaneCascade<BioIntegralBackstepping<S>, GeometricAttitude<S>>;
+template <typename S> using LeeIndi = LaneCascade<GeometricPosition<S>, Indi<S>>;
 
-template <typename T, PositionLaw P = PositionLaw::bio_backstepping, RateLaw R = RateLaw::bio_sliding_mode_firmware>
-typename Pair<T, P, R>::Params pair_params(const ControllerParams<T>& c) {
-  using Laws = Pair<T, P, R>;
+/// The scalar cascade of the same laws with every loop at the control rate (FixedPair for cb and bb).
+template <template <class> class PairOf, typename T>
+using ScalarPair = Cascade<typename PairOf<T>::Outer, typename PairOf<T>::Attitude, false>;
+
+template <template <class> class PairOf, typename T>
+typename PairOf<T>::Params pair_params(const ControllerParams<T>& c) {
+  using Laws = PairOf<T>;
   return {c.model, Laws::Outer::params_of(c), Laws::Attitude::params_of(c)};
 }
 /// Lane i of a pair's parameters set to a drone's.
-template <typename T, int N, PositionLaw P, RateLaw R>
-void set_pair_lane(typename Pair<Lane<T, N>, P, R>::Params& lanes, int i, const typename Pair<T, P, R>::Params& d) {
+template <template <class> class PairOf, typename T, int N>
+void set_pair_lane(typename PairOf<Lane<T, N>>::Params& lanes, int i, const typename PairOf<T>::Params& d) {
   set_lane(lanes.model, i, d.model);
-  set_lane(lanes.outer.position, i, d.outer.position);
-  set_lane(lanes.outer.derived, i, d.outer.derived);
-  if constexpr (P == PositionLaw::bio_backstepping_integral)
-    set_lane(lanes.outer.bio_integral, i, d.outer.bio_integral);
-  set_lane(lanes.attitude.angle, i, d.attitude.angle);
-  set_lane(lanes.attitude.rate, i, d.attitude.rate);
+  set_lane(lanes.outer, i, d.outer);
+  set_lane(lanes.attitude, i, d.attitude);
 }
 
 /// 3 s of the pair at 1 kHz on the helix against a constant force, as the scalar cascade and as
-/// LanePair<T>, the plant by rk4_step: the rotor speeds and the disturbance estimate at every step.
-template <typename T, PositionLaw P, RateLaw R> void expect_lane_pair_is_the_scalar_pair() {
+/// LaneCascade<T>, the plant by rk4_step: the rotor speeds and the disturbance estimate at every step.
+template <template <class> class PairOf, typename T> void expect_lane_pair_is_the_scalar_pair() {
   const Preset<T> preset = firmware_preset<T>();
-  ScalarPair<T, P, R> fixed(preset.controller);
-  Pair<T, P, R> lane;
-  lane.set_params(pair_params<T, P, R>(preset.controller));
+  ScalarPair<PairOf, T> fixed(preset.controller);
+  PairOf<T> lane;
+  lane.set_params(pair_params<PairOf, T>(preset.controller));
   const Helix<T> helix;
   const RotorAllocation<T> plant_mixer = RotorAllocation<T>::make(preset.vehicle);
   PlantState<T> x;
   x.p_W = {T(0.5), T(7), T(-8)};
   const T h = T(1) / T(1000);
+  const char* name = controller_name(kind_of<ScalarPair<PairOf, T>>());
   for (int k = 0; k < 3000; ++k) {
     const ReferenceSample<T> ref = helix.sample(T(k) * h);
-    ASSERT_EQ(fixed.update(ref, x, h), StepResult::ok) << k;
-    ASSERT_TRUE(lane.update(ref, x, h)) << k;
-    // THEN the rotor speeds and bbi's estimate agree to the last bit at every step
+    ASSERT_EQ(fixed.update(ref, x, h), StepResult::ok) << name << " step " << k;
+    ASSERT_TRUE(lane.update(ref, x, h)) << name << " step " << k;
+    // THEN the rotor speeds, bbi's estimate and the SO(3) command agree to the last bit at every step
     ASSERT_EQ(std::memcmp(fixed.output().mixer.rotor_speed_radps.data(), lane.output().mixer.rotor_speed_radps.data(),
                           4 * sizeof(T)),
               0)
-        << controller_name(kind_of<ScalarPair<T, P, R>>()) << " step " << k;
+        << name << " step " << k;
     ASSERT_EQ(std::memcmp(fixed.output().d_hat_W.data(), lane.output().d_hat_W.data(), 3 * sizeof(T)), 0) << k;
+    ASSERT_EQ(std::memcmp(fixed.output().attitude_c_R.data(), lane.output().attitude_c_R.data(), 9 * sizeof(T)), 0)
+        << name << " step " << k;
     PlantInput<T> u;
     u.rotor_speed_radps = fixed.output().mixer.rotor_speed_radps;
     u.dv_W = {T(0.05), T(-0.03), T(0.02)};
     x = rk4_step(preset.vehicle, plant_mixer, x, u, h);
   }
-  if constexpr (P == PositionLaw::bio_backstepping_integral) {
+  if constexpr (PairOf<T>::Outer::estimates_disturbance) {
     // and the observer has estimated the force (the plant is the model here): it is not a zero
     EXPECT_GT(lane.output().d_hat_W.norm(), T(0.1) * T(0.06) / preset.vehicle.mass_kg);
+  }
+  if constexpr (PairOf<T>::Attitude::on_so3) {
+    // and the command on SO(3) is a rotation away from the identity (the helix turns it)
+    EXPECT_GT((lane.output().attitude_c_R - Mat3<T>::Identity()).norm(), T(0.01));
   }
 }
 
 TYPED_TEST(LaneTest, LanePairIsTheScalarPairBitForBitForAScalar) {
   using T = TypeParam;
   // GIVEN bb-fbsmc and bbi with each of [P]'s rate laws at 1 kHz on the helix, the plant by rk4_step
-  expect_lane_pair_is_the_scalar_pair<T, PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode_firmware>();
+  expect_lane_pair_is_the_scalar_pair<BbFbsmc, T>();
   constexpr PositionLaw bbi = PositionLaw::bio_backstepping_integral;
-  expect_lane_pair_is_the_scalar_pair<T, bbi, RateLaw::sliding_mode_sign>();
-  expect_lane_pair_is_the_scalar_pair<T, bbi, RateLaw::sliding_mode_saturation>();
-  expect_lane_pair_is_the_scalar_pair<T, bbi, RateLaw::bio_sliding_mode>();
-  expect_lane_pair_is_the_scalar_pair<T, bbi, RateLaw::bio_sliding_mode_firmware>();
+  expect_lane_pair_is_the_scalar_pair<EulerPair<bbi, RateLaw::sliding_mode_sign>::type, T>();
+  expect_lane_pair_is_the_scalar_pair<EulerPair<bbi, RateLaw::sliding_mode_saturation>::type, T>();
+  expect_lane_pair_is_the_scalar_pair<EulerPair<bbi, RateLaw::bio_sliding_mode>::type, T>();
+  expect_lane_pair_is_the_scalar_pair<BbiFbsmc, T>();
+  // AND lee's laws, [P]'s and bbi's outer laws with lee's attitude law, and INDI (the pairs on SO(3))
+  expect_lane_pair_is_the_scalar_pair<Lee, T>();
+  expect_lane_pair_is_the_scalar_pair<CbLee, T>();
+  expect_lane_pair_is_the_scalar_pair<BbiLee, T>();
+  expect_lane_pair_is_the_scalar_pair<LeeIndi, T>();
 }
 
 /// N flights of bb-fbsmc (or bbi-fbsmc) on the helix, each with its own vehicle, gains, start and
 /// disturbance: lane i against the same flight with Scalar = T. Returns the largest position difference
 /// over the flight [m].
-template <typename T, PositionLaw P = PositionLaw::bio_backstepping>
+template <template <class> class PairOf, typename T>
 double lane_against_scalar(int steps, bool saturate, int* saturated_steps = nullptr) {
   constexpr int N = width<T>;
-  constexpr RateLaw R = RateLaw::bio_sliding_mode_firmware;
   std::mt19937_64 rng(2024);
   std::uniform_real_distribution<double> u(-1, 1);
-  Pair<L<T>, P> lanes;
-  typename Pair<L<T>, P>::Params lp;
+  PairOf<L<T>> lanes;
+  typename PairOf<L<T>>::Params lp;
   VehicleParams<L<T>> plant_l;
   PlantState<L<T>> x_l;
   Vec3<L<T>> dv_l;
   Helix<L<T>> helix_l;
-  Pair<T, P> scalar[N];
+  PairOf<T> scalar[N];
   VehicleParams<T> plant[N];
   PlantState<T> x[N];
   Vec3<T> dv[N];
@@ -278,8 +294,10 @@ double lane_against_scalar(int steps, bool saturate, int* saturated_steps = null
     p.vehicle.inertia_kgm2 *= T(1 + 0.2 * u(rng));
     p.controller.position.k_P *= T(1 + 0.2 * u(rng));
     p.controller.rate.fbsmc.rate_gain *= T(1 + 0.2 * u(rng));
-    if constexpr (P == PositionLaw::bio_backstepping_integral)
-      p.controller.bio_integral.observer_rate_radps *= T(1 + 0.2 * u(rng));
+    p.controller.bio_integral.observer_rate_radps *= T(1 + 0.2 * u(rng));
+    p.controller.geometric_position.k_x *= T(1 + 0.2 * u(rng));
+    p.controller.geometric_attitude.k_R *= T(1 + 0.2 * u(rng));
+    p.controller.indi.k_rate *= T(1 + 0.2 * u(rng));
     x[i].p_W = {T(u(rng)), T(8 + u(rng)), T(-8 + u(rng))};
     x[i].euler = {T(0.1 * u(rng)), T(0.1 * u(rng)), T(0.3 * u(rng))};
     dv[i] = {T(0.05 * u(rng)), T(0.05 * u(rng)), T(0)};
@@ -289,9 +307,9 @@ double lane_against_scalar(int steps, bool saturate, int* saturated_steps = null
     }
     helix[i].radius_m = T(8 + u(rng));
     plant[i] = p.vehicle;
-    const typename Pair<T, P>::Params sp = pair_params<T, P, R>(p.controller);
+    const typename PairOf<T>::Params sp = pair_params<PairOf, T>(p.controller);
     scalar[i].set_params(sp);
-    set_pair_lane<T, N, P, R>(lp, i, sp);
+    set_pair_lane<PairOf, T, N>(lp, i, sp);
     set_lane(plant_l, i, plant[i]);
     set_lane(x_l, i, x[i]);
     set_lane(dv_l, i, dv[i]);
@@ -331,8 +349,8 @@ TYPED_TEST(LaneTest, ALaneOfNDronesFliesAsNScalarFlights) {
   // series, Eigen's summation order in the lane mixer's wrench)
   const double bound = std::is_same_v<T, double> ? 1e-12 : 1e-4;
   int saturated_steps = 0;
-  const double converging = lane_against_scalar<T>(10000, false),
-               limited = lane_against_scalar<T>(3000, true, &saturated_steps);
+  const double converging = lane_against_scalar<BbFbsmc, T>(10000, false),
+               limited = lane_against_scalar<BbFbsmc, T>(3000, true, &saturated_steps);
   EXPECT_GT(saturated_steps, 10);  // the mixer's lane-by-lane path was flown
   std::printf("largest |p_lane - p_scalar|: converging %.3g m, limited %.3g m (bound %.3g m), %d steps saturated\n",
               converging, limited, bound, saturated_steps);
@@ -345,16 +363,39 @@ TYPED_TEST(LaneTest, ALaneOfNBbiDronesFliesAsNScalarFlights) {
   // GIVEN the same flights of bbi-fbsmc (each drone with its own observer rate), converging and tumbling
   // THEN every drone's position stays within the same bound of its scalar flight
   const double bound = std::is_same_v<T, double> ? 1e-12 : 1e-4;
-  constexpr PositionLaw bbi = PositionLaw::bio_backstepping_integral;
   int saturated_steps = 0;
-  const double converging = lane_against_scalar<T, bbi>(10000, false),
-               limited = lane_against_scalar<T, bbi>(3000, true, &saturated_steps);
+  const double converging = lane_against_scalar<BbiFbsmc, T>(10000, false),
+               limited = lane_against_scalar<BbiFbsmc, T>(3000, true, &saturated_steps);
   EXPECT_GT(saturated_steps, 10);
   std::printf(
       "bbi: largest |p_lane - p_scalar|: converging %.3g m, limited %.3g m (bound %.3g m), %d steps saturated\n",
       converging, limited, bound, saturated_steps);
   EXPECT_LE(converging, bound);
   EXPECT_LE(limited, bound);
+}
+
+/// The flights of lane_against_scalar for pair PairOf: converging (10 s) and half of them tumbling (3 s).
+template <template <class> class PairOf, typename T> void expect_lanes_fly_as_scalar_flights(const char* name) {
+  const double bound = std::is_same_v<T, double> ? 1e-12 : 1e-4;
+  int saturated_steps = 0;
+  const double converging = lane_against_scalar<PairOf, T>(10000, false),
+               limited = lane_against_scalar<PairOf, T>(3000, true, &saturated_steps);
+  EXPECT_GT(saturated_steps, 10) << name;
+  std::printf("%s: largest |p_lane - p_scalar|: converging %.3g m, limited %.3g m (bound %.3g m), %d steps saturated\n",
+              name, converging, limited, bound, saturated_steps);
+  EXPECT_LE(converging, bound) << name;
+  EXPECT_LE(limited, bound) << name;
+}
+
+TYPED_TEST(LaneTest, ALaneOfNDronesOnSo3FliesAsNScalarFlights) {
+  using T = TypeParam;
+  // GIVEN the same flights of lee, cb-lee, bbi-lee and lee-indi (each drone with its own gains of lee's and
+  // INDI's laws), converging and tumbling: the thrust-vector limits in some lanes and not in others
+  // THEN every drone's position stays within the same bound of its scalar flight
+  expect_lanes_fly_as_scalar_flights<Lee, T>("lee");
+  expect_lanes_fly_as_scalar_flights<CbLee, T>("cb-lee");
+  expect_lanes_fly_as_scalar_flights<BbiLee, T>("bbi-lee");
+  expect_lanes_fly_as_scalar_flights<LeeIndi, T>("lee-indi");
 }
 
 }  // namespace

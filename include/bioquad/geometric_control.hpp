@@ -36,6 +36,24 @@ template <typename Scalar> struct GeometricPositionOutput {
   ThrustVector<Scalar> thrust;                ///< f_W = a_c + g e3 after the limits [m/s^2]; m f_W is [L]'s force
 };
 
+namespace detail {
+/// geometric_position_step()'s arithmetic, on inputs the caller has checked: the output, and the
+/// finite_residue() of the thrust vector (what the step checks).
+template <typename Scalar>
+Scalar geometric_position_update(const GeometricPositionParams<Scalar>& prm, const VehicleParams<Scalar>& model,
+                                 const Vec3<Scalar>& p_d_W, const Vec3<Scalar>& v_d_W, const Vec3<Scalar>& a_d_W,
+                                 const Vec3<Scalar>& p_W, const Vec3<Scalar>& v_W,
+                                 GeometricPositionOutput<Scalar>& o) noexcept {
+  // [L] Eq. (6)-(7)
+  o.e_x_W = p_W - p_d_W;
+  o.e_v_W = v_W - v_d_W;
+  // [L] Eq. (15), z up: the force -k_x e_x - k_v e_v + m g e3 + m x''_d, here divided by m
+  o.a_c_W = (-prm.k_x.cwiseProduct(o.e_x_W) - prm.k_v.cwiseProduct(o.e_v_W)) / model.mass_kg + a_d_W;
+  o.thrust = limit_thrust_vector(prm.limits, o.a_c_W, model.gravity_mps2);
+  return finite_residue(o.thrust.f_W);
+}
+}  // namespace detail
+
 /// [L] Eq. (15) up to the force vector (z up, see the file comment): m a_c = -k_x e_x - k_v e_v + m x''_d,
 /// then the thrust vector m (a_c + g e3) with the limits. The thrust magnitude along the current body axis
 /// and the attitude command are geometric_attitude_step()'s. Rejects a bad dt or a non-finite input.
@@ -47,12 +65,7 @@ StepResult geometric_position_step(const GeometricPositionParams<Scalar>& prm, c
   if (!all_finite(p_d_W) || !all_finite(v_d_W) || !all_finite(a_d_W) || !all_finite(p_W) || !all_finite(v_W))
     return StepResult::invalid_input;
   GeometricPositionOutput<Scalar> o;
-  // [L] Eq. (6)-(7)
-  o.e_x_W = p_W - p_d_W;
-  o.e_v_W = v_W - v_d_W;
-  // [L] Eq. (15), z up: the force -k_x e_x - k_v e_v + m g e3 + m x''_d, here divided by m
-  o.a_c_W = (-prm.k_x.cwiseProduct(o.e_x_W) - prm.k_v.cwiseProduct(o.e_v_W)) / model.mass_kg + a_d_W;
-  o.thrust = limit_thrust_vector(prm.limits, o.a_c_W, model.gravity_mps2);
+  detail::geometric_position_update(prm, model, p_d_W, v_d_W, a_d_W, p_W, v_W, o);
   if (!all_finite(o.thrust.f_W)) return StepResult::invalid_input;
   out = o;
   return StepResult::ok;
@@ -106,36 +119,27 @@ template <typename Scalar> struct GeometricAttitudeOutput {
   Vec3<Scalar> tau_B = Vec3<Scalar>::Zero();   ///< M, [L] Eq. (16) [N m]
 };
 
-/// [L] Eq. (10), (11), (15), (16) for the measured attitude R_WB and rate w_B, the attitude command R_c
-/// (attitude_from_thrust_vector(), [L] Sec. IV-A, for [L]'s own construction) and the specific thrust
-/// vector f_W [m/s^2] it was built from:
-///   f = m f_W . R e3                                                                 [L] Eq. (15)
-///   e_R = 1/2 vee(R_c^T R - R^T R_c),  e_Omega = Omega - R^T R_c Omega_c            [L] Eq. (10), (11)
-///   M = -k_R e_R - k_Omega e_Omega + Omega x J Omega - J (hat(Omega) R^T R_c Omega_c - R^T R_c dOmega_c)
-///                                                                                    [L] Eq. (16)
-/// The moment law closes the attitude and the rate loop at once, so it runs at the fastest rate. The
-/// command may come at a slower rate: `new_command` says whether R_c is new at this step, and
-/// `command_period_s` how long after the previous one. Omega_c and dOmega_c are differenced over that
-/// period and held in between (with every loop at one rate: every step, over dt_s).
-/// Rejects a bad dt or period, or a non-finite input (state untouched).
+namespace detail {
+/// geometric_attitude_step()'s arithmetic, on inputs the caller has checked: `next` from `st` (every member)
+/// and the output; the finite_residue() of what the step checks (the moment, the thrust, the filter's
+/// states). The paths chosen by the parameters (the flags, w_f > 0) and by `primed` and `new_command` are one
+/// for every lane of a lane group (lane.hpp: lane_pair.hpp's same_paths); the values are lane by lane.
 template <typename Scalar>
-StepResult geometric_attitude_step(const GeometricAttitudeParams<Scalar>& prm, const VehicleParams<Scalar>& model,
-                                   GeometricAttitudeState<Scalar>& st, const NoDeduce<Mat3<Scalar>>& R_c,
-                                   const NoDeduce<Vec3<Scalar>>& f_W, const NoDeduce<Mat3<Scalar>>& R_WB,
-                                   const NoDeduce<Vec3<Scalar>>& w_B, bool new_command,
-                                   NoDeduce<Scalar> command_period_s, GeometricAttitudeOutput<Scalar>& out) noexcept {
-  if (!valid_dt(command_period_s)) return StepResult::invalid_dt;
-  if (!all_finite(R_c) || !all_finite(f_W) || !all_finite(R_WB) || !all_finite(w_B)) return StepResult::invalid_input;
-  GeometricAttitudeState<Scalar> next = st;
-  GeometricAttitudeOutput<Scalar> o;
+Scalar geometric_attitude_update(const GeometricAttitudeParams<Scalar>& prm, const VehicleParams<Scalar>& model,
+                                 const GeometricAttitudeState<Scalar>& st, GeometricAttitudeState<Scalar>& next,
+                                 const Mat3<Scalar>& R_c, const Vec3<Scalar>& f_W, const Mat3<Scalar>& R_WB,
+                                 const Vec3<Scalar>& w_B, bool new_command, Scalar command_period_s,
+                                 GeometricAttitudeOutput<Scalar>& o) noexcept {
+  next = st;
   const Vec3<Scalar>& J = model.inertia_kgm2;
+  const bool filtered = all(prm.command_filter_radps > Scalar(0));
   if (new_command) {
     // DEVIATION (see GeometricAttitudeParams): hat(Omega_c) = R_c^T dR_c/dt by a backward difference;
     // vee(R_prev^T R_c) / h is the rotation vector between the two commands to second order.
     const Vec3<Scalar> w_c = prm.command_rate_feedforward && st.primed >= 1
                                  ? (vee(Mat3<Scalar>(st.R_c_prev.transpose() * R_c)) / command_period_s).eval()
                                  : Vec3<Scalar>::Zero().eval();
-    if (prm.command_filter_radps > Scalar(0)) {
+    if (filtered) {
       // DEVIATION (see GeometricAttitudeParams): the command filter, exact for u held over T. With a double
       // pole at -w_f, exp(A T) = exp(-w_f T) [[1 + w_f T, T], [-w_f^2 T, 1 - w_f T]], about the rest point
       // (u, 0). Started at the first difference (Omega_c = u, dOmega_c = 0): no step at start.
@@ -158,9 +162,7 @@ StepResult geometric_attitude_step(const GeometricAttitudeParams<Scalar>& prm, c
     next.primed = st.primed < 2 ? st.primed + 1 : 2;
   }
   // DEVIATION (see GeometricAttitudeParams): the filter's ramp lag 2 dOmega_c / w_f put back into Omega_c
-  o.w_c_B = prm.command_filter_radps > Scalar(0)
-                ? (next.w_c + next.dw_c * (Scalar(2) / prm.command_filter_radps)).eval()
-                : next.w_c;
+  o.w_c_B = filtered ? (next.w_c + next.dw_c * (Scalar(2) / prm.command_filter_radps)).eval() : next.w_c;
   o.dw_c_B = prm.command_accel_feedforward ? next.dw_c : Vec3<Scalar>::Zero();
   // [L] Eq. (15), z up
   o.thrust_N = model.mass_kg * f_W.dot(R_WB.col(2));
@@ -172,7 +174,34 @@ StepResult geometric_attitude_step(const GeometricAttitudeParams<Scalar>& prm, c
   // [L] Eq. (16)
   o.tau_B = -prm.k_R.cwiseProduct(o.e_R) - prm.k_Omega.cwiseProduct(o.e_w) + w_B.cross(J.cwiseProduct(w_B)) -
             J.cwiseProduct(w_B.cross(w_c_in_B) - RtRc * o.dw_c_B);
-  if (!all_finite(o.tau_B) || !std::isfinite(o.thrust_N) || !all_finite(next.w_c) || !all_finite(next.dw_c))
+  return finite_residue(o.tau_B) + finite_residue(o.thrust_N) + finite_residue(next.w_c) + finite_residue(next.dw_c);
+}
+}  // namespace detail
+
+/// [L] Eq. (10), (11), (15), (16) for the measured attitude R_WB and rate w_B, the attitude command R_c
+/// (attitude_from_thrust_vector(), [L] Sec. IV-A, for [L]'s own construction) and the specific thrust
+/// vector f_W [m/s^2] it was built from:
+///   f = m f_W . R e3                                                                 [L] Eq. (15)
+///   e_R = 1/2 vee(R_c^T R - R^T R_c),  e_Omega = Omega - R^T R_c Omega_c            [L] Eq. (10), (11)
+///   M = -k_R e_R - k_Omega e_Omega + Omega x J Omega - J (hat(Omega) R^T R_c Omega_c - R^T R_c dOmega_c)
+///                                                                                    [L] Eq. (16)
+/// The moment law closes the attitude and the rate loop at once, so it runs at the fastest rate. The
+/// command may come at a slower rate: `new_command` says whether R_c is new at this step, and
+/// `command_period_s` how long after the previous one. Omega_c and dOmega_c are differenced over that
+/// period and held in between (with every loop at one rate: every step, over dt_s).
+/// Rejects a bad dt or period, or a non-finite input (state untouched).
+template <typename Scalar>
+StepResult geometric_attitude_step(const GeometricAttitudeParams<Scalar>& prm, const VehicleParams<Scalar>& model,
+                                   GeometricAttitudeState<Scalar>& st, const NoDeduce<Mat3<Scalar>>& R_c,
+                                   const NoDeduce<Vec3<Scalar>>& f_W, const NoDeduce<Mat3<Scalar>>& R_WB,
+                                   const NoDeduce<Vec3<Scalar>>& w_B, bool new_command,
+                                   NoDeduce<Scalar> command_period_s, GeometricAttitudeOutput<Scalar>& out) noexcept {
+  if (!valid_dt(command_period_s)) return StepResult::invalid_dt;
+  if (!all_finite(R_c) || !all_finite(f_W) || !all_finite(R_WB) || !all_finite(w_B)) return StepResult::invalid_input;
+  GeometricAttitudeState<Scalar> next;
+  GeometricAttitudeOutput<Scalar> o;
+  if (!(detail::geometric_attitude_update(prm, model, st, next, R_c, f_W, R_WB, w_B, new_command, command_period_s,
+                                          o) == Scalar(0)))
     return StepResult::invalid_input;
   st = next;
   out = o;

@@ -75,7 +75,6 @@ template <typename T, int N> bool any(LaneMask<T, N> m) noexcept {
   return acc != 0;
 }
 template <typename T, int N> bool all(LaneMask<T, N> m) noexcept { return !any(!m); }
-constexpr bool all(bool b) noexcept { return b; }
 
 template <typename T, int N> struct Lane {
   static_assert(std::is_same_v<T, float> || std::is_same_v<T, double>, "a lane of float or double");
@@ -220,6 +219,9 @@ template <typename T, int N> Lane<T, N> expm1(Lane<T, N> x) noexcept {
 template <typename T, int N> Lane<T, N> fmod(Lane<T, N> x, Lane<T, N> y) noexcept {
   return detail::each_where(LaneMask<T, N>(true), x, [&](int i) { return std::fmod(x[i], y[i]); });
 }
+template <typename T, int N> Lane<T, N> asin(Lane<T, N> x) noexcept {
+  return detail::each_where(LaneMask<T, N>(true), x, [&](int i) { return std::asin(x[i]); });
+}
 
 /// sin and cos together: elementary.hpp's kernels (FreeBSD msun k_sin.c / k_cos.c for double, Cephes
 /// sinf.c / cosf.c for float) after one Cody-Waite reduction by pi/2 (e_rem_pio2.c's first round in double,
@@ -288,6 +290,26 @@ template <> inline SinCos<Lane<float, 8>> libm_sincos<Lane<float, 8>>(Lane<float
   return bioquad::sincos(x);
 }
 }  // namespace elementary::detail
+/// 1 - exp(-x) and exp(-x) of filter coefficients (parameters and the period only: cold), lane by lane with
+/// the scalar call sites' own choice (elementary::chosen), so that a lane's coefficient is its drone's.
+namespace elementary {
+template <typename L> L lane_by_lane_one_minus_exp_neg(L x) noexcept {
+  return bioquad::detail::each_where(typename L::Mask(true), x, [&](int i) { return chosen::one_minus_exp_neg(x[i]); });
+}
+template <typename L> L lane_by_lane_exp_neg(L x) noexcept {
+  return bioquad::detail::each_where(typename L::Mask(true), x, [&](int i) { return chosen::exp_neg(x[i]); });
+}
+template <> inline Lane<double, 4> one_minus_exp_neg<Lane<double, 4>>(Lane<double, 4> x) noexcept {
+  return lane_by_lane_one_minus_exp_neg(x);
+}
+template <> inline Lane<float, 8> one_minus_exp_neg<Lane<float, 8>>(Lane<float, 8> x) noexcept {
+  return lane_by_lane_one_minus_exp_neg(x);
+}
+template <> inline Lane<double, 4> exp_neg<Lane<double, 4>>(Lane<double, 4> x) noexcept {
+  return lane_by_lane_exp_neg(x);
+}
+template <> inline Lane<float, 8> exp_neg<Lane<float, 8>>(Lane<float, 8> x) noexcept { return lane_by_lane_exp_neg(x); }
+}  // namespace elementary
 
 template <typename T, int N> Lane<T, N> sin(Lane<T, N> x) noexcept { return sincos(x).sin; }
 template <typename T, int N> Lane<T, N> cos(Lane<T, N> x) noexcept { return sincos(x).cos; }

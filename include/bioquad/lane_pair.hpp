@@ -1,14 +1,14 @@
 #pragma once
 /// @file lane_pair.hpp
-/// [P]'s pairs (an outer Backstepping law with a SlidingMode attitude law, every loop at the control rate:
-/// FixedPair's laws) and bbi's with [P]'s rate laws (BioIntegralBackstepping as the outer law) stepped for N
-/// drones at once, with Scalar = Lane<T, N> (lane.hpp), and the mixer of [P] Eq. (4) lane by lane. The laws
-/// are the same templates the scalar cascade steps (laws/*.hpp); only the composition differs from Cascade:
-/// a lane whose step is not finite does not stop the other lanes, so update() commits every lane and returns
-/// which lanes stepped finitely (the batched simulator stops the others). For Scalar = float or double
-/// LanePair is the scalar cascade's step with every loop at the control rate (FixedPair's for [P]'s pairs),
-/// bit for bit (test_lane). Also: lane i of every struct the pair and the plant use, get and set
-/// (get_lane / set_lane).
+/// The cascade's pairs stepped for N drones at once, with Scalar = Lane<T, N> (lane.hpp): LaneCascade
+/// composes an outer and an attitude law whose steps are branch-free (flies_in_lanes: [P]'s cb and bb, bbi,
+/// lee's two laws, [P]'s rate laws and INDI), every loop at the control rate, then the mixer of [P] Eq. (4)
+/// lane by lane. The laws are the same templates the scalar cascade steps (laws/*.hpp); only the
+/// composition differs from Cascade: a lane whose step is not finite does not stop the other lanes, so
+/// update() commits every lane and returns which lanes stepped finitely (the batched simulator stops the
+/// others). For Scalar = float or double LaneCascade is the scalar cascade's step with every loop at the
+/// control rate, bit for bit (test_lane). Also: lane i of every struct the pairs and the plant use, get and
+/// set (get_lane / set_lane).
 
 #include <bioquad/controllers.hpp>
 #include <bioquad/lane.hpp>
@@ -56,25 +56,27 @@ MixerOutput<Lane<T, N>> mix(const RotorAllocation<Lane<T, N>>& m, const Wrench<L
   return out;
 }
 
-namespace detail {
-/// The outer law of a pair LanePair flies: [P]'s cb and bb, and bbi.
-template <typename Scalar, PositionLaw Position> struct LaneOuter { using type = Backstepping<Scalar, Position>; };
-template <typename Scalar> struct LaneOuter<Scalar, PositionLaw::bio_backstepping_integral> {
-  using type = BioIntegralBackstepping<Scalar>;
-};
-}  // namespace detail
+/// Whether a law's step is branch-free on values (select() and masks: it compiles for lanes and steps each
+/// lane on its own): the law says so with `static constexpr bool branch_free = true`. A pair flies in lanes
+/// when both its laws are.
+template <class Law, class = void> struct BranchFree : std::false_type {};
+template <class Law>
+struct BranchFree<Law, std::void_t<decltype(Law::branch_free)>> : std::bool_constant<Law::branch_free> {};
+template <class Outer, class Attitude>
+inline constexpr bool flies_in_lanes = BranchFree<Outer>::value&& BranchFree<Attitude>::value;
 
-/// The pair Position-Rate (e.g. bb-fbsmc, bbi-bsmc), every loop at the control rate, for any Scalar.
-template <typename Scalar_, PositionLaw Position, RateLaw Rate> class LanePair {
+/// An outer law and an attitude law (law.hpp) composed as Cascade<Outer, Attitude, false> composes them,
+/// every loop at the control rate, for any Scalar; for Scalar = Lane<T, N> the two laws must fly in lanes.
+template <class Outer_, class Attitude_> class LaneCascade {
  public:
-  using Scalar = Scalar_;
-  using Outer = typename detail::LaneOuter<Scalar, Position>::type;
-  using Attitude = SlidingMode<Scalar, Rate>;
-  // The composer's own parameters and state (FixedPair's), stepped here in the lanes' sequence.
+  using Outer = Outer_;
+  using Attitude = Attitude_;
+  using Scalar = typename Outer::Scalar;
+  // The composer's own parameters and state (Cascade's), stepped here in the lanes' sequence.
   using Params = typename Cascade<Outer, Attitude, false>::Params;
   using State = typename Cascade<Outer, Attitude, false>::State;
 
-  LanePair() noexcept { set_params(Params{}); }
+  LaneCascade() noexcept { set_params(Params{}); }
   void set_params(const Params& prm) noexcept {
     params_ = prm;
     allocation_ = RotorAllocation<Scalar>::make(prm.model);
@@ -84,10 +86,13 @@ template <typename Scalar_, PositionLaw Position, RateLaw Rate> class LanePair {
   /// One control step of every lane (Cascade::step's sequence with every loop due): the lanes whose
   /// inputs, every value the laws check and the rotor speeds are finite. Every lane is committed.
   Mask<Scalar> update(const ReferenceSample<Scalar>& ref, const PlantState<Scalar>& meas, Scalar dt_s) noexcept {
-    const Measured<Scalar> m{meas, false, Mat3<Scalar>::Identity()};
+    Mat3<Scalar> R_WB = Mat3<Scalar>::Identity();
+    if constexpr (Attitude::on_so3) R_WB = rotation_W_B(meas.attitude());
+    const Measured<Scalar> m{meas, Attitude::on_so3, R_WB};
     OuterOutput<Scalar> outer;
     typename Outer::State outer_next;
     Scalar residue = Outer::update(params_.outer, params_.model, state_.outer, outer_next, ref, m, dt_s, outer);
+    if constexpr (Attitude::on_so3) Outer::to_so3(params_.outer, params_.model, ref, outer);
     typename Attitude::Held held;
     typename Attitude::State attitude_next;
     AttitudeOutput<Scalar> attitude;
@@ -100,9 +105,14 @@ template <typename Scalar_, PositionLaw Position, RateLaw Rate> class LanePair {
     Outer::commit(state_.outer, outer_next, true, m, mixer);
     Attitude::commit(state_.attitude, attitude_next, mixer);
     output_.position = outer.position;
+    if constexpr (Attitude::on_so3) {
+      output_.attitude_c_R = outer.R_c;
+      output_.thrust_vector_W = outer.f_W;
+    }
     if constexpr (Outer::estimates_disturbance) output_.d_hat_W = outer.d_hat_W;
     output_.w_c_B = attitude.w_c_B;
     output_.rate = attitude.rate;
+    output_.rate_integral_limited = attitude.rate_integral_limited;
     output_.command = attitude.command;
     output_.mixer = mixer;
     output_.position_ran = output_.attitude_ran = true;
@@ -122,13 +132,28 @@ template <typename Scalar_, PositionLaw Position, RateLaw Rate> class LanePair {
   CascadeOutput<Scalar> output_;
 };
 
+namespace detail {
+/// The outer law of [P]'s pairs (cb, bb) and of bbi's with [P]'s rate laws.
+template <typename Scalar, PositionLaw Position> struct LaneOuter { using type = Backstepping<Scalar, Position>; };
+template <typename Scalar> struct LaneOuter<Scalar, PositionLaw::bio_backstepping_integral> {
+  using type = BioIntegralBackstepping<Scalar>;
+};
+}  // namespace detail
+
+/// The pair Position-Rate of [P]'s laws (e.g. bb-fbsmc, bbi-bsmc), every loop at the control rate: for
+/// Scalar = float or double FixedPair's step (bbi's: the scalar cascade's with every loop at the control
+/// rate), bit for bit (test_lane).
+template <typename Scalar, PositionLaw Position, RateLaw Rate>
+using LanePair = LaneCascade<typename detail::LaneOuter<Scalar, Position>::type, SlidingMode<Scalar, Rate>>;
+
 // ---- lane i of the structs --------------------------------------------------------------------------------
 // One function per struct lists its members once: f(lane member, scalar member) for each. Fields that
-// choose a code path (PositionParams::mapping, AngleParams::command_rate_feedforward) are one value for
-// every lane: same_paths() tells whether drones can share a lane group. Flags that are one value for every
-// drone of a group by construction (bbi's primed, has_prev, applied_count: every drone of a group starts at
-// t = 0 and steps with the others) are the group's, f.group(lane member, scalar member): set_lane leaves
-// them as they are, get_lane reads them.
+// choose a code path (PositionParams::mapping, AngleParams::command_rate_feedforward, lee's feed-forward
+// flags and whether its command filter is on) are one value for every lane: same_paths() tells whether
+// drones can share a lane group. Flags that are one value for every drone of a group by construction (bbi's
+// primed, has_prev, applied_count, lee's and INDI's primed: every drone of a group starts at t = 0 and steps
+// with the others) are the group's, f.group(lane member, scalar member): set_lane leaves them as they are,
+// get_lane reads them.
 
 namespace detail {
 template <class A, class B, class F> void fields(ShuntingParams<A>& a, ShuntingParams<B>& b, F&& f) {
@@ -187,6 +212,40 @@ template <class A, class B, class F> void fields(BioIntegralLawState<A>& a, BioI
   f(a.applied_sum_W, b.applied_sum_W), f.group(a.has_prev, b.has_prev), f.group(a.applied_count, b.applied_count);
 }
 
+template <class A, class B, class F> void fields(BacksteppingParams<A>& a, BacksteppingParams<B>& b, F&& f) {
+  fields(a.position, b.position, f), fields(a.derived, b.derived, f);
+}
+template <class A, class B, class F> void fields(BioIntegralLawParams<A>& a, BioIntegralLawParams<B>& b, F&& f) {
+  fields(a.position, b.position, f), fields(a.bio_integral, b.bio_integral, f), fields(a.derived, b.derived, f);
+}
+template <class A, class B, class F> void fields(SlidingModeParams<A>& a, SlidingModeParams<B>& b, F&& f) {
+  fields(a.angle, b.angle, f), fields(a.rate, b.rate, f);
+}
+template <class A, class B, class F> void fields(SlidingModeState<A>& a, SlidingModeState<B>& b, F&& f) {
+  fields(a.angle, b.angle, f), fields(a.rate, b.rate, f);
+}
+template <class A, class B, class F> void fields(ThrustVectorLimits<A>& a, ThrustVectorLimits<B>& b, F&& f) {
+  f(a.max_tilt_rad, b.max_tilt_rad), f(a.min_vertical_accel_mps2, b.min_vertical_accel_mps2);
+}
+template <class A, class B, class F> void fields(GeometricPositionParams<A>& a, GeometricPositionParams<B>& b, F&& f) {
+  f(a.k_x, b.k_x), f(a.k_v, b.k_v), fields(a.limits, b.limits, f);
+}
+template <class A, class B, class F> void fields(GeometricAttitudeParams<A>& a, GeometricAttitudeParams<B>& b, F&& f) {
+  f(a.k_R, b.k_R), f(a.k_Omega, b.k_Omega), f(a.command_filter_radps, b.command_filter_radps);
+  a.command_rate_feedforward = b.command_rate_feedforward;
+  a.command_accel_feedforward = b.command_accel_feedforward;
+}
+template <class A, class B, class F> void fields(GeometricAttitudeState<A>& a, GeometricAttitudeState<B>& b, F&& f) {
+  f(a.R_c_prev, b.R_c_prev), f(a.w_c, b.w_c), f(a.dw_c, b.dw_c), f.group(a.primed, b.primed);
+}
+template <class A, class B, class F> void fields(IndiParams<A>& a, IndiParams<B>& b, F&& f) {
+  f(a.k_att, b.k_att), f(a.k_rate, b.k_rate), f(a.filter_cutoff_hz, b.filter_cutoff_hz);
+}
+template <class A, class B, class F> void fields(IndiState<A>& a, IndiState<B>& b, F&& f) {
+  f(a.w_prev_B, b.w_prev_B), f(a.dw_filtered_B, b.dw_filtered_B), f(a.tau_filtered_B, b.tau_filtered_B);
+  f(a.tau_applied_B, b.tau_applied_B), f.group(a.primed, b.primed);
+}
+
 struct SetLane {
   int i;
   template <class L, class S> void operator()(L& lane, S& value) const noexcept { set_lane(lane, i, value); }
@@ -210,12 +269,21 @@ template <template <class> class S, class T, int N> S<T> get_lane(const S<Lane<T
   return drone;
 }
 
+/// A stateless law's state (lee's position law), for the same calls.
+inline void set_lane(Stateless&, int, const Stateless&) noexcept {}
+
 /// Whether two drones' parameters choose the same code paths (so they can share a lane group).
 template <typename T> bool same_paths(const PositionParams<T>& a, const PositionParams<T>& b) noexcept {
   return a.mapping == b.mapping;
 }
 template <typename T> bool same_paths(const AngleParams<T>& a, const AngleParams<T>& b) noexcept {
   return a.command_rate_feedforward == b.command_rate_feedforward;
+}
+template <typename T>
+bool same_paths(const GeometricAttitudeParams<T>& a, const GeometricAttitudeParams<T>& b) noexcept {
+  return a.command_rate_feedforward == b.command_rate_feedforward &&
+         a.command_accel_feedforward == b.command_accel_feedforward &&
+         (a.command_filter_radps > T(0)) == (b.command_filter_radps > T(0));
 }
 
 /// [P] Sec. 4.1's helix with per-lane parameters (Helix<Lane<T, N>> itself: reference.hpp), from drones'.

@@ -26,6 +26,9 @@
 ///   static Scalar update(const Params&, const VehicleParams&, const State& st, State& next, Held& held,
 ///                        const AttitudeInput&, AttitudeOutput&);   // every control step
 ///   static void commit(State& st, const State& next, const MixerOutput&);
+///
+/// Either law may also say `static constexpr bool branch_free = true;`: its step branches on no value (it
+/// selects, lane.hpp), so a pair of two such laws flies for many drones at once (lane_pair.hpp).
 
 #include <bioquad/attitude_control.hpp>
 #include <bioquad/mixer.hpp>

@@ -26,8 +26,9 @@ template <typename Scalar> Vec3<Scalar> vee(const Mat3<Scalar>& m) noexcept {
 /// ZYX Euler angles (phi, theta, psi) of R_WB = Rz(psi) Ry(theta) Rx(phi) ([P] Eq. (2), types.hpp), with
 /// theta in [-pi/2, pi/2]: the inverse of rotation_W_B() away from the singularity.
 template <typename Scalar> Vec3<Scalar> euler_from_rotation(const Mat3<Scalar>& R) noexcept {
-  const Scalar s = R(2, 0) > Scalar(1) ? Scalar(1) : (R(2, 0) < Scalar(-1) ? Scalar(-1) : R(2, 0));
-  return {elementary::chosen::atan2(R(2, 1), R(2, 2)), -std::asin(s), elementary::chosen::atan2(R(1, 0), R(0, 0))};
+  using std::asin;
+  const Scalar s = select(R(2, 0) > Scalar(1), Scalar(1), select(R(2, 0) < Scalar(-1), Scalar(-1), R(2, 0)));
+  return {elementary::chosen::atan2(R(2, 1), R(2, 2)), -asin(s), elementary::chosen::atan2(R(1, 0), R(0, 0))};
 }
 
 }  // namespace bioquad

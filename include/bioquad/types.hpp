@@ -54,8 +54,9 @@ template <typename Scalar, std::enable_if_t<std::is_arithmetic_v<Scalar>, int> =
 constexpr Scalar select(bool c, Scalar a, NoDeduce<Scalar> b) noexcept {
   return c ? a : b;
 }
-/// Whether c holds (for a mask of lanes: in any lane).
+/// Whether c holds (for a mask of lanes: in any lane; in every lane).
 constexpr bool any(bool c) noexcept { return c; }
+constexpr bool all(bool c) noexcept { return c; }
 /// if (c) dst = value. lane.hpp's overload assigns in the lanes where c holds. (The laws keep their plain
 /// branches for float and double, the firmware's code, and use this on lanes.)
 template <typename Dst, typename Src> void assign_if(bool c, Dst& dst, const Src& value) noexcept {

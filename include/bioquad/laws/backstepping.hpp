@@ -8,18 +8,22 @@
 
 namespace bioquad {
 
+/// cb's and bb's parameters: the position loop's, and what is derived from them once.
+template <typename Scalar> struct BacksteppingParams {
+  PositionParams<Scalar> position;
+  PositionDerived<Scalar> derived = PositionDerived<Scalar>::of(position);  ///< from `position`, once
+};
+
 template <typename Scalar_, PositionLaw Law> struct Backstepping {
   static_assert(Law == PositionLaw::conventional_backstepping || Law == PositionLaw::bio_backstepping,
                 "Backstepping is [P]'s cb or bb");
   using Scalar = Scalar_;
-  struct Params {
-    PositionParams<Scalar> position;
-    PositionDerived<Scalar> derived = PositionDerived<Scalar>::of(position);  ///< from `position`, once
-  };
+  using Params = BacksteppingParams<Scalar>;
   using State = PositionState<Scalar>;  ///< E_P, E_V (bb); cb has none
   static constexpr const char* name = Law == PositionLaw::conventional_backstepping ? "cb" : "bb";
   static constexpr PositionLaw position_law = Law;
   static constexpr bool estimates_disturbance = false;
+  static constexpr bool branch_free = true;  ///< its step compiles for lanes (lane_pair.hpp)
 
   template <class All> static Params params_of(const All& all) noexcept {
     return {all.position, PositionDerived<Scalar>::of(all.position)};

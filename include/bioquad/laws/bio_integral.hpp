@@ -24,17 +24,21 @@ template <typename Scalar> struct BioIntegralLawState {
   unsigned applied_count = 0;
 };
 
+/// bbi's parameters: bb's part, the observer's, and what is derived from bb's once.
+template <typename Scalar> struct BioIntegralLawParams {
+  PositionParams<Scalar> position;  ///< bb's part
+  BioIntegralParams<Scalar> bio_integral;
+  PositionDerived<Scalar> derived = PositionDerived<Scalar>::of(position);  ///< from `position`, once
+};
+
 template <typename Scalar_> struct BioIntegralBackstepping {
   using Scalar = Scalar_;
-  struct Params {
-    PositionParams<Scalar> position;  ///< bb's part
-    BioIntegralParams<Scalar> bio_integral;
-    PositionDerived<Scalar> derived = PositionDerived<Scalar>::of(position);  ///< from `position`, once
-  };
+  using Params = BioIntegralLawParams<Scalar>;
   using State = BioIntegralLawState<Scalar>;
   static constexpr const char* name = "bbi";
   static constexpr PositionLaw position_law = PositionLaw::bio_backstepping_integral;
   static constexpr bool estimates_disturbance = true;
+  static constexpr bool branch_free = true;  ///< its step compiles for lanes (lane_pair.hpp)
 
   template <class All> static Params params_of(const All& all) noexcept {
     return {all.position, all.bio_integral, PositionDerived<Scalar>::of(all.position)};

@@ -90,6 +90,7 @@ template <typename Scalar_> struct Indi {
   static constexpr const char* name = "indi";
   static constexpr RateLaw rate_law = RateLaw::bio_sliding_mode;  // not read: the law brings its own
   static constexpr bool on_so3 = true;
+  static constexpr bool branch_free = true;  ///< its step compiles for lanes (lane_pair.hpp)
 
   template <class All> static Params params_of(const All& all) noexcept { return all.indi; }
 

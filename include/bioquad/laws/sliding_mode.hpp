@@ -9,16 +9,20 @@
 
 namespace bioquad {
 
+/// [P]'s attitude laws' parameters and state: the angle loop's and the rate loop's.
+template <typename Scalar> struct SlidingModeParams {
+  AngleParams<Scalar> angle;
+  RateParams<Scalar> rate;
+};
+template <typename Scalar> struct SlidingModeState {
+  AngleState<Scalar> angle;
+  RateState<Scalar> rate;
+};
+
 template <typename Scalar_, RateLaw Law> struct SlidingMode {
   using Scalar = Scalar_;
-  struct Params {
-    AngleParams<Scalar> angle;
-    RateParams<Scalar> rate;
-  };
-  struct State {
-    AngleState<Scalar> angle;
-    RateState<Scalar> rate;
-  };
+  using Params = SlidingModeParams<Scalar>;
+  using State = SlidingModeState<Scalar>;
   /// What the angle loop keeps between its steps when it runs slower than the rate loop.
   struct Held {
     Vec3<Scalar> feedforward = Vec3<Scalar>::Zero();  ///< dTheta_c of the last command [rad/s]
@@ -31,6 +35,7 @@ template <typename Scalar_, RateLaw Law> struct SlidingMode {
                                                                                 : "fbsmc";
   static constexpr RateLaw rate_law = Law;
   static constexpr bool on_so3 = false;
+  static constexpr bool branch_free = true;  ///< its step compiles for lanes (lane_pair.hpp)
 
   template <class All> static Params params_of(const All& all) noexcept { return {all.angle, all.rate}; }
 
