@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <bioquad/sim/batch.hpp>
+#include <bioquad/sim/external_controller.hpp>
 #include <bioquad/sim/lane_streams.hpp>
 #include <bioquad/sim/summary.hpp>
 
@@ -456,6 +457,57 @@ TEST(Batch, BbiFlightsMetricsAreTheSingleDroneSimulatorsOneFaulting) {
   std::printf("bbi: largest relative difference of a metric: %.3g\n", worst);
 }
 
+TEST(Batch, TheSo3PairsFlightsAreTheSingleDroneSimulatorsOneFaulting) {
+  // GIVEN four different flights of each pair on SO(3) the batched engine flies (lee's attitude law after
+  // lee's, cb's, bb's and bbi's outer laws; INDI after lee's), each drone with its own gains of those laws,
+  // with sensor noise: in each group one drone that leaves a tight tracking limit
+  std::vector<Scenario> flights;
+  std::uint64_t seed = 60;
+  for (const char* name : {"lee", "cb-lee", "bb-lee", "bbi-lee", "lee-indi"}) {
+    std::vector<Scenario> group = sweep(4, seed++);
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (Scenario& s : group) {
+      ASSERT_FALSE(set_controller_by_name(s, name).has_value()) << name;
+      s.controller.geometric_position.k_x *= 1 + 0.2 * u(rng);
+      s.controller.geometric_attitude.k_R *= 1 + 0.2 * u(rng);
+      s.controller.indi.k_rate *= 1 + 0.2 * u(rng);
+      SensorNoise noise;
+      noise.position_m = Vec3<double>::Constant(0.002);
+      noise.attitude_rad = Vec3<double>::Constant(0.002);
+      noise.seed = std::uint64_t(rng());
+      s.noise = noise;
+      s.duration_s = 8;
+    }
+    group[3].limits.tracking_error_max_m = 0.2;
+    group[3].initial_state.p_W.x() += 3;
+    flights.insert(flights.end(), group.begin(), group.end());
+  }
+  for (const Scenario& s : flights) ASSERT_FALSE(batch_unsupported(s).has_value()) << controller_name(s.kind);
+  // WHEN the batched engine flies them, and the single-drone simulator each one
+  const std::vector<BatchRun> runs = run_batch(flights);
+  double worst = 0;
+  for (std::size_t i = 0; i < flights.size(); ++i) {
+    const Single want = single(flights[i]);
+    const BatchRun& got = runs[i];
+    const std::string name = std::string(controller_name(flights[i].kind)) + " flight " + std::to_string(i);
+    // THEN the status (and a fault's cause and time) and every summary metric agree, to 1e-9 relative
+    ASSERT_EQ(got.result.status, want.result.status) << name << ": " << got.result.fault;
+    ASSERT_EQ(got.result.status, i % 4 == 3 ? RunStatus::fault : RunStatus::complete) << name;
+    EXPECT_EQ(got.result.cause, want.result.cause) << name;
+    EXPECT_EQ(got.result.fault_t_s, want.result.fault_t_s) << name;
+    EXPECT_EQ(got.metrics.samples, want.metrics.samples) << name;
+    for (const MetricField& m : summary_metrics()) {
+      const std::optional<double> a = m.of(got.metrics), b = m.of(want.metrics);
+      ASSERT_EQ(a.has_value(), b.has_value()) << name << ": " << m.key;
+      if (!a) continue;
+      EXPECT_LE(relative(*a, *b), 1e-9) << name << ": " << m.key << " " << *a << " against " << *b;
+      worst = std::max(worst, relative(*a, *b));
+    }
+  }
+  std::printf("pairs on SO(3): largest relative difference of a metric: %.3g\n", worst);
+}
+
 /// The last sample's disturbance estimate and position error of a flight.
 struct LastSample final : SampleObserver {
   Vec3<double> d_hat_W = Vec3<double>::Zero(), e_W = Vec3<double>::Zero();
@@ -504,11 +556,16 @@ TEST(Batch, WhatItCannotFlyIsRefusedWithTheFlightAndTheReason) {
     EXPECT_NE(std::string(e.what()).find("flight 2"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("rk4 or dopri5"), std::string::npos) << e.what();
   }
-  Scenario lee = plain();
-  lee.kind = {PositionLaw::geometric, RateLaw::bio_sliding_mode, AttitudeLaw::geometric};
-  EXPECT_TRUE(batch_unsupported(lee).has_value());
-  lee.kind.position = PositionLaw::bio_backstepping_integral;  // bbi-lee: an attitude law on SO(3)
-  EXPECT_TRUE(batch_unsupported(lee).has_value());
+  // PX4's laws branch on values (and fly their loops at their own rates): named with the pairs it flies
+  for (const char* name : {"px4", "px4-indi"}) {
+    Scenario px4 = plain();
+    ASSERT_FALSE(set_controller_by_name(px4, name).has_value());
+    px4.loop_rates = {};
+    const std::optional<std::string> why = batch_unsupported(px4);
+    ASSERT_TRUE(why.has_value()) << name;
+    EXPECT_NE(why->find(std::string("controller ") + name), std::string::npos) << *why;
+    EXPECT_NE(why->find("lee-indi"), std::string::npos) << *why;
+  }
   EXPECT_FALSE(batch_unsupported(plain()).has_value());
 }
 

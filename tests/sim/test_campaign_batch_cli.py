@@ -21,8 +21,8 @@ del sys.argv[1:2]
 
 # The disturbed helix (its start 8 m off), a heavier or lighter vehicle, position noise, a tracking limit
 # just above the start's error and a tilt limit: some flights of bb-fbsmc and cb-sat fault, most complete;
-# bbi-fbsmc brings its disturbance estimate. lee is not a pair the batched engine flies: the engine refuses
-# it and the simulator flies it.
+# bbi-fbsmc brings its disturbance estimate, lee its laws on SO(3). px4 is not a pair the batched engine
+# flies: the engine refuses it and the simulator flies it.
 SPEC = """schema_version = 1
 name = "batch-cli"
 scenario = "disturbed"
@@ -30,7 +30,7 @@ flights = 10
 seed = 11
 duration_s = 2
 control_rate_hz = 1000
-controllers = ["bb-fbsmc", "cb-sat", "bbi-fbsmc", "lee"]
+controllers = ["bb-fbsmc", "cb-sat", "bbi-fbsmc", "lee", "px4"]
 [[vary]]
 key = "vehicle.mass_kg"
 distribution = "uniform"
@@ -56,8 +56,8 @@ BOUND = 1e-9
 # pair of bioquad_sim --list on the gusty helix with motor lag, noise and a varied gust. In the test it is
 # flown for 3 s with the gust moved into them (it starts in [0.5, 2] s instead of [21, 26] s).
 ROBUSTNESS = Path(__file__).resolve().parents[2] / "examples" / "campaigns" / "robustness.toml"
-# the pairs the batched engine flies: [P]'s, and bbi's with [P]'s rate laws
-PAIRS = {f"{p}-{r}" for p in ("cb", "bb", "bbi") for r in ("smc", "sat", "bsmc", "fbsmc")}
+# the pairs the batched engine flies: all but PX4's
+PAIRS = {f"{p}-{r}" for p in ("cb", "bb", "bbi") for r in ("smc", "sat", "bsmc", "fbsmc", "lee")} | {"lee", "lee-indi"}
 
 
 def table(path):
@@ -108,11 +108,11 @@ class BatchCampaignCli(CampaignCliCase):
         self.campaign(self.spec, "--engine", "batch", "--out", batch)
         s, b = table(scalar), table(batch)
         self.assertEqual(s.keys(), b.keys())
-        self.assertEqual(len(s), 40)
+        self.assertEqual(len(s), 50)
         self.assertNotIn("engine", next(iter(s.values())))
         statuses = set()
         for key, row in b.items():
-            self.assertEqual(row.pop("engine"), "scalar" if key[1] == "lee" else "batch", key)
+            self.assertEqual(row.pop("engine"), "scalar" if key[1] == "px4" else "batch", key)
             statuses.add((key[1], row["status"]))
             for col, want in s[key].items():
                 got = row[col]
@@ -129,18 +129,45 @@ class BatchCampaignCli(CampaignCliCase):
     def test_robustness_slice_rows_equal_the_scalar_engines(self):
         text = ROBUSTNESS.read_text()
         self.assertIn("min = 21\nmax = 26", text)
-        spec = self.dir / "robustness.toml"
         base = ROBUSTNESS.parent / "gusty_helix.toml"
-        spec.write_text(text.replace('scenario = "gusty_helix.toml"', f'scenario = "{base}"')
-                        .replace("flights = 1000\n", "flights = 1000\nduration_s = 3\n")
-                        .replace("min = 21\nmax = 26", "min = 0.5\nmax = 2"))
-        scalar, batch = self.dir / "scalar.csv", self.dir / "batch.csv"
+        # the same campaign on a base scenario whose first initial rotor speed is one ulp higher
+        speeds = "initial_speed_radps = [390.3,"
+        self.assertIn(speeds, base.read_text())
+        nudged_base = self.dir / "gusty_helix_nudged.toml"
+        nudged_base.write_text(base.read_text().replace(speeds, f"initial_speed_radps = [{math.nextafter(390.3, 400)!r},"))
+        specs = {}
+        for name, scenario in (("robustness", base), ("nudged", nudged_base)):
+            specs[name] = self.dir / f"{name}.toml"
+            specs[name].write_text(text.replace('scenario = "gusty_helix.toml"', f'scenario = "{scenario}"')
+                                   .replace("flights = 1000\n", "flights = 1000\nduration_s = 3\n")
+                                   .replace("min = 21\nmax = 26", "min = 0.5\nmax = 2"))
+        spec = specs["robustness"]
+        scalar, batch, nudged = self.dir / "scalar.csv", self.dir / "batch.csv", self.dir / "nudged.csv"
         self.campaign(spec, "--shard", "1/500", "--threads", "2", "--out", scalar, "--trajectories", "all")
         self.campaign(spec, "--shard", "1/500", "--threads", "2", "--engine", "batch", "--out", batch,
                       "--trajectories", "all")
-        s, b = table(scalar), table(batch)
+        self.campaign(specs["nudged"], "--shard", "1/500", "--threads", "2", "--out", nudged)
+        s, b, n = table(scalar), table(batch), table(nudged)
         self.assertEqual(s.keys(), b.keys())
         self.assertEqual(len(s), 38)  # flights 0 and 1 of each of the 19 pairs
+
+        def moved(x, y):
+            """The largest relative change of row x's numbers in row y."""
+            worst = 0.0
+            for col, want in x.items():
+                try:
+                    a, c = float(want), float(y[col])
+                except ValueError:
+                    continue
+                worst = max(worst, abs(a - c) / max(abs(a), 1e-12))
+            return worst
+        # Not every flight of the slice converges within its 3 s: the literal BSMC pairs at 5 kHz start 8 m off
+        # and ride the rotor limits, and so do some INDI flights with a slow motor. On such a flight one ulp on
+        # an initial rotor speed moves the scalar engine's own numbers by up to 1e-2 relative, and no bound
+        # between the engines can hold (docs/batch.md): those rows must have the same samples and outcome only.
+        sensitive = {key for key in s if moved(s[key], n[key]) > 1e-10}
+        self.assertIn(("0", "cb-bsmc"), sensitive)  # the case this comment describes exists
+        self.assertLessEqual(len(sensitive), 10, sorted(sensitive))  # and most rows are held to the bound
         for key, row in b.items():
             # each row says which engine flew it: the batched engine its pairs, the simulator the others
             engine = row.pop("engine")
@@ -148,18 +175,14 @@ class BatchCampaignCli(CampaignCliCase):
             if engine == "scalar":
                 self.assertEqual(row, s[key], key)
                 continue
-            # The literal BSMC pairs at 5 kHz are not converging flights here: they start 8 m off and ride
-            # the rotor limits, where one ulp moves the single-drone simulator's own metrics by 1e-3
-            # (test_batch, TheLiteralBsmcPairsAt5kHz...): the same samples and outcome, no bound on the numbers.
-            literal = key[1] in ("cb-bsmc", "bb-bsmc", "bbi-bsmc")
             for col, want in s[key].items():
                 got = row[col]
                 if col in ("controller", "reason", "status", "pass", "fault_cause", "samples", "noise_seed") or want == "":
                     self.assertEqual(got, want, (key, col))
-                elif not literal:
+                elif key not in sensitive:
                     x, y = float(want), float(got)
                     self.assertLessEqual(abs(x - y), BOUND * max(abs(x), 1e-12), (key, col, want, got))
-            if literal:
+            if key in sensitive:
                 continue
             # and its trajectory: the plant's rotor speeds (the lag's states) and the disturbances as the plant
             # is given them (the gust at each sample), as the simulator writes them
@@ -210,9 +233,9 @@ class BatchCampaignCli(CampaignCliCase):
     def test_bad_input_is_one_line_and_exit_2(self):
         out = self.dir / "rows.csv"
         self.bad([self.spec, "--engine", "turbo", "--out", out], ["--engine", "'turbo'", "scalar or batch"])
-        lee = self.dir / "lee.toml"
-        lee.write_text(SPEC.replace('["bb-fbsmc", "cb-sat", "bbi-fbsmc", "lee"]', '["lee", "px4"]'))
-        self.bad([lee, "--engine", "batch", "--out", out], ["--engine batch", "no flight", "lee"])
+        px4 = self.dir / "px4.toml"
+        px4.write_text(SPEC.replace('["bb-fbsmc", "cb-sat", "bbi-fbsmc", "lee", "px4"]', '["px4", "px4-indi"]'))
+        self.bad([px4, "--engine", "batch", "--out", out], ["--engine batch", "no flight", "px4"])
         self.assertFalse(out.exists())
         self.campaign(self.spec, "--out", out)
         self.bad([self.spec, "--engine", "batch", "--resume", "--out", out], ["--resume", "--engine scalar"])

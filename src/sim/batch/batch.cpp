@@ -17,6 +17,7 @@
 #include <limits>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
 
 namespace bioquad::sim {
 
@@ -72,7 +73,9 @@ struct HeldSteps {
 bool same_group(const Scenario& a, const Scenario& b) {
   return a.kind == b.kind && a.method == b.method && a.control_rate_hz == b.control_rate_hz &&
          a.duration_s == b.duration_s && a.substeps == b.substeps && a.motor.has_value() == b.motor.has_value() &&
-         same_paths(a.controller.position, b.controller.position) && same_paths(a.controller.angle, b.controller.angle);
+         same_paths(a.controller.position, b.controller.position) &&
+         same_paths(a.controller.angle, b.controller.angle) &&
+         same_paths(a.controller.geometric_attitude, b.controller.geometric_attitude);
 }
 
 /// The plant's rotor limits, as the single-drone simulator applies them to a command.
@@ -500,11 +503,24 @@ CascadeOutput<double> drone_output(const CascadeOutput<L>& u, int i) {
   return o;
 }
 
-/// One lane group's flights: drones[0..n) (n <= W; the last is repeated in the lanes beyond, not reported),
-/// observers[0..n) (null: none).
-template <PositionLaw Position, RateLaw Rate>
+/// Pair I of the list (controllers.hpp) as one drone's cascade with every loop at the control rate.
+template <std::size_t I, typename S> struct PairAt;
+template <std::size_t I, typename S> using CascadeAt = typename PairAt<I, S>::type::template cascade<false>;
+template <std::size_t I, typename S> struct PairAt {
+  template <class... P> static auto at(PairList<P...>) -> std::tuple_element_t<I, std::tuple<P...>>;
+  using type = decltype(at(ControllerPairs<S>{}));
+};
+/// Whether pair I flies in lanes: both its laws are branch-free (lane_pair.hpp).
+template <std::size_t I>
+inline constexpr bool in_lanes =
+    flies_in_lanes<typename CascadeAt<I, double>::OuterLaw, typename CascadeAt<I, double>::AttitudeLaw>;
+
+/// One lane group's flights of pair I: drones[0..n) (n <= W; the last is repeated in the lanes beyond, not
+/// reported), observers[0..n) (null: none).
+template <std::size_t I>
 void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, SampleObserver* const* observers) {
-  using Pair = LanePair<L, Position, Rate>;
+  using Drone = CascadeAt<I, double>;
+  using Pair = LaneCascade<typename CascadeAt<I, L>::OuterLaw, typename CascadeAt<I, L>::AttitudeLaw>;
   const Scenario& first = *drones[0];
   typename Pair::Params prm;
   VehicleParams<L> plant;
@@ -525,12 +541,8 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
     const Scenario& s = *drones[std::min(i, n - 1)];
     const ControllerParams<double> c = controller_params(s);
     set_lane(prm.model, i, c.model);
-    set_lane(prm.outer.position, i, c.position);
-    set_lane(prm.outer.derived, i, PositionDerived<double>::of(c.position));
-    if constexpr (Position == PositionLaw::bio_backstepping_integral)
-      set_lane(prm.outer.bio_integral, i, c.bio_integral);
-    set_lane(prm.attitude.angle, i, c.angle);
-    set_lane(prm.attitude.rate, i, c.rate);
+    set_lane(prm.outer, i, Drone::OuterLaw::params_of(c));
+    set_lane(prm.attitude, i, Drone::AttitudeLaw::params_of(c));
     set_lane(plant, i, s.vehicle);
     set_lane(x, i, s.initial_state);
     set_lane(helix, i, std::get<Helix<double>>(s.reference));
@@ -567,9 +579,8 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
     // the lane flies on from the start, finite and on the common paths, and is no longer reported
     set_lane(x, i, get_lane(x0, i));
     set_lane(rotors, i, get_lane(rotors0, i));
-    set_lane(pair.state().outer, i, typename LanePair<double, Position, Rate>::Outer::State{});
-    set_lane(pair.state().attitude.angle, i, AngleState<double>{});
-    set_lane(pair.state().attitude.rate, i, RateState<double>{});
+    set_lane(pair.state().outer, i, typename Drone::OuterLaw::State{});
+    set_lane(pair.state().attitude, i, typename Drone::AttitudeLaw::State{});
   };
   const auto stop = [&](int i, Fault cause, double t, const std::string& what, const PlantState<double>& state) {
     RunResult& r = out[i]->result;
@@ -703,28 +714,25 @@ void fly_group(const Scenario* const* drones, int n, BatchRun* const* out, Sampl
 
 using GroupFn = void (*)(const Scenario* const*, int, BatchRun* const*, SampleObserver* const*);
 
-template <PositionLaw P> GroupFn group_fn_for_rate(RateLaw r) {
-  switch (r) {
-    case RateLaw::sliding_mode_sign:
-      return fly_group<P, RateLaw::sliding_mode_sign>;
-    case RateLaw::sliding_mode_saturation:
-      return fly_group<P, RateLaw::sliding_mode_saturation>;
-    case RateLaw::bio_sliding_mode:
-      return fly_group<P, RateLaw::bio_sliding_mode>;
-    case RateLaw::bio_sliding_mode_firmware:
-      return fly_group<P, RateLaw::bio_sliding_mode_firmware>;
-  }
-  return nullptr;
+template <std::size_t I> constexpr GroupFn group_fn_at() noexcept {
+  if constexpr (in_lanes<I>) return fly_group<I>;
+  else return nullptr;
 }
-GroupFn group_fn(ControllerKind k) {
-  switch (k.position) {
-    case PositionLaw::conventional_backstepping:
-      return group_fn_for_rate<PositionLaw::conventional_backstepping>(k.rate);
-    case PositionLaw::bio_backstepping_integral:
-      return group_fn_for_rate<PositionLaw::bio_backstepping_integral>(k.rate);
-    default:
-      return group_fn_for_rate<PositionLaw::bio_backstepping>(k.rate);
-  }
+template <std::size_t... I> GroupFn group_fn(ControllerKind k, std::index_sequence<I...>) noexcept {
+  GroupFn f = nullptr;
+  ((f == nullptr && PairAt<I, double>::type::kind == k ? (f = group_fn_at<I>(), 0) : 0), ...);
+  return f;
+}
+/// The lane groups' function for the kind's pair; null where it does not fly in lanes.
+GroupFn group_fn(ControllerKind k) noexcept {
+  return group_fn(k, std::make_index_sequence<ControllerPairs<double>::size>{});
+}
+/// The names of the pairs that fly in lanes, for the error that names them.
+template <std::size_t... I> std::string lane_pair_names(std::index_sequence<I...>) {
+  std::string names;
+  ((in_lanes<I> ? (names += (names.empty() ? "" : ", ") + std::string(PairAt<I, double>::type::name.text), 0) : 0),
+   ...);
+  return names;
 }
 
 /// f(i) for i in [0, count) over `threads` workers, each taking the next index.
@@ -747,14 +755,9 @@ template <class F> void parallel_for(std::size_t count, unsigned threads, F&& f)
 }  // namespace
 
 std::optional<std::string> batch_unsupported(const Scenario& s) {
-  const bool flown =
-      s.kind.attitude == AttitudeLaw::euler_angle_loop &&
-      (s.kind.position == PositionLaw::conventional_backstepping || s.kind.position == PositionLaw::bio_backstepping ||
-       s.kind.position == PositionLaw::bio_backstepping_integral);
-  if (!flown)
-    return std::string("controller ") + controller_name(s.kind) +
-           ": the batched engine flies [P]'s pairs and bbi's with [P]'s rate laws (cb-*, bb-*, bbi-smc, bbi-sat, "
-           "bbi-bsmc, bbi-fbsmc)";
+  if (group_fn(s.kind) == nullptr)
+    return std::string("controller ") + controller_name(s.kind) + ": the batched engine flies the pairs whose laws " +
+           "are branch-free (" + lane_pair_names(std::make_index_sequence<ControllerPairs<double>::size>{}) + ")";
   if (s.loop_rates.position_rate_hz || s.loop_rates.attitude_rate_hz) return std::string("loops at their own rates");
   if (!std::holds_alternative<Helix<double>>(s.reference))
     return std::string("reference: the batched engine flies the helix");
