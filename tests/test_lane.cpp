@@ -9,6 +9,9 @@
 #include <bioquad/lane_pair.hpp>
 #include <bioquad/presets.hpp>
 
+#include <Eigen/Geometry>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -185,6 +188,36 @@ TYPED_TEST(LaneTest, SelectionIsTheScalarTernaryLaneByLane) {
   }
 }
 
+TYPED_TEST(LaneTest, QuaternionOfARotationIsEigensLaneByLane) {
+  using T = TypeParam;
+  constexpr int N = width<T>;
+  // GIVEN seeded rotations of every angle up to pi about random axes (trace > 0 and each largest diagonal)
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int cases[4] = {};
+  for (int trial = 0; trial < 2000; ++trial) {
+    Mat3<L<T>> R;
+    Mat3<T> r[N];
+    for (int i = 0; i < N; ++i) {
+      const Vec3<double> axis = Vec3<double>(u(rng), u(rng), u(rng)).normalized();
+      const double angle = 3.14159 * (0.5 + 0.5 * u(rng));
+      r[i] = Eigen::AngleAxis<double>(angle, axis).toRotationMatrix().cast<T>();
+      set_lane(R, i, r[i]);
+      const T t = r[i].trace();
+      ++cases[t > T(0) ? 0
+                       : 1 + int(std::max_element(r[i].diagonal().data(), r[i].diagonal().data() + 3) -
+                                 r[i].diagonal().data())];
+    }
+    const Eigen::Quaternion<L<T>> q = detail::quaternion_of(R);
+    // THEN lane i is Eigen's quaternion of rotation i, to the last bit (the same operations)
+    for (int i = 0; i < N; ++i) {
+      const Eigen::Quaternion<T> want(r[i]);
+      for (int a = 0; a < 4; ++a) ASSERT_EQ(q.coeffs()[a][i], want.coeffs()[a]) << trial << " lane " << i << " " << a;
+    }
+  }
+  for (int c : cases) EXPECT_GT(c, 100);  // every one of Eigen's four formulas was taken
+}
+
 /// The pairs the lane tests fly, each as PairOf<Scalar> (a LaneCascade).
 template <PositionLaw P, RateLaw R> struct EulerPair { template <typename S> using type = LanePair<S, P, R>; };
 template <typename S> using BbFbsmc = LanePair<S, PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode_firmware>;
@@ -195,6 +228,8 @@ template <typename S>
 using CbLee = LaneCascade<Backstepping<S, PositionLaw::conventional_backstepping>, GeometricAttitude<S>>;
 template <typename S> using BbiLee = LaneCascade<BioIntegralBackstepping<S>, GeometricAttitude<S>>;
 template <typename S> using LeeIndi = LaneCascade<GeometricPosition<S>, Indi<S>>;
+template <typename S> using Px4 = LaneCascade<Px4Position<S>, Px4Attitude<S>>;
+template <typename S> using Px4Indi = LaneCascade<Px4Position<S>, Indi<S>>;
 
 /// The scalar cascade of the same laws with every loop at the control rate (FixedPair for cb and bb).
 template <template <class> class PairOf, typename T>
@@ -267,6 +302,9 @@ TYPED_TEST(LaneTest, LanePairIsTheScalarPairBitForBitForAScalar) {
   expect_lane_pair_is_the_scalar_pair<CbLee, T>();
   expect_lane_pair_is_the_scalar_pair<BbiLee, T>();
   expect_lane_pair_is_the_scalar_pair<LeeIndi, T>();
+  // AND PX4's laws (quaternions, the PIDs' limits and anti-windup)
+  expect_lane_pair_is_the_scalar_pair<Px4, T>();
+  expect_lane_pair_is_the_scalar_pair<Px4Indi, T>();
 }
 
 /// N flights of bb-fbsmc (or bbi-fbsmc) on the helix, each with its own vehicle, gains, start and
@@ -298,6 +336,8 @@ double lane_against_scalar(int steps, bool saturate, int* saturated_steps = null
     p.controller.geometric_position.k_x *= T(1 + 0.2 * u(rng));
     p.controller.geometric_attitude.k_R *= T(1 + 0.2 * u(rng));
     p.controller.indi.k_rate *= T(1 + 0.2 * u(rng));
+    p.controller.px4_position.k_v_p *= T(1 + 0.2 * u(rng));
+    p.controller.px4_rate.k_p *= T(1 + 0.2 * u(rng));
     x[i].p_W = {T(u(rng)), T(8 + u(rng)), T(-8 + u(rng))};
     x[i].euler = {T(0.1 * u(rng)), T(0.1 * u(rng)), T(0.3 * u(rng))};
     dv[i] = {T(0.05 * u(rng)), T(0.05 * u(rng)), T(0)};
@@ -375,12 +415,15 @@ TYPED_TEST(LaneTest, ALaneOfNBbiDronesFliesAsNScalarFlights) {
 }
 
 /// The flights of lane_against_scalar for pair PairOf: converging (10 s) and half of them tumbling (3 s).
-template <template <class> class PairOf, typename T> void expect_lanes_fly_as_scalar_flights(const char* name) {
+template <template <class> class PairOf, typename T>
+void expect_lanes_fly_as_scalar_flights(const char* name, bool tumbling = true) {
   const double bound = std::is_same_v<T, double> ? 1e-12 : 1e-4;
   int saturated_steps = 0;
   const double converging = lane_against_scalar<PairOf, T>(10000, false),
-               limited = lane_against_scalar<PairOf, T>(3000, true, &saturated_steps);
-  EXPECT_GT(saturated_steps, 10) << name;
+               limited = tumbling ? lane_against_scalar<PairOf, T>(3000, true, &saturated_steps) : 0.0;
+  if (tumbling) {
+    EXPECT_GT(saturated_steps, 10) << name;
+  }
   std::printf("%s: largest |p_lane - p_scalar|: converging %.3g m, limited %.3g m (bound %.3g m), %d steps saturated\n",
               name, converging, limited, bound, saturated_steps);
   EXPECT_LE(converging, bound) << name;
@@ -389,13 +432,19 @@ template <template <class> class PairOf, typename T> void expect_lanes_fly_as_sc
 
 TYPED_TEST(LaneTest, ALaneOfNDronesOnSo3FliesAsNScalarFlights) {
   using T = TypeParam;
-  // GIVEN the same flights of lee, cb-lee, bbi-lee and lee-indi (each drone with its own gains of lee's and
-  // INDI's laws), converging and tumbling: the thrust-vector limits in some lanes and not in others
+  // GIVEN the same flights of lee, cb-lee, bbi-lee, lee-indi, px4 and px4-indi (each drone with its own gains
+  // of lee's, INDI's and PX4's laws), converging and tumbling: the thrust-vector limits, PX4's velocity and
+  // rate limits and its integrators' bounds in some lanes and not in others
   // THEN every drone's position stays within the same bound of its scalar flight
   expect_lanes_fly_as_scalar_flights<Lee, T>("lee");
   expect_lanes_fly_as_scalar_flights<CbLee, T>("cb-lee");
   expect_lanes_fly_as_scalar_flights<BbiLee, T>("bbi-lee");
   expect_lanes_fly_as_scalar_flights<LeeIndi, T>("lee-indi");
+  // px4 tumbling: not a bound of rounding. At its third step one drone's command sits where mix() is not
+  // continuous (roll/pitch scaled, no yaw fraction fits by rounding, the collective moved to the nearest
+  // candidate): thrusts one ulp apart give rotor speeds up to 137 rad/s apart, in the scalar mix() itself.
+  expect_lanes_fly_as_scalar_flights<Px4, T>("px4", false);
+  expect_lanes_fly_as_scalar_flights<Px4Indi, T>("px4-indi");
 }
 
 }  // namespace

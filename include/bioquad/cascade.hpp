@@ -24,11 +24,11 @@ template <typename Scalar> struct CascadeOutput {
   Vec3<Scalar> d_hat_W = Vec3<Scalar>::Zero();          ///< bbi's disturbance estimate [m/s^2] (zero for the others)
   Vec3<Scalar> w_c_B = Vec3<Scalar>::Zero();            ///< rate command [rad/s] (lee: R^T R_c Omega_c)
   RateOutput<Scalar> rate;                              ///< S, E_S, torque command ([P]'s laws); tau_B for every law
-  bool rate_integral_limited = false;  ///< px4's rate integral at its bound on an axis ([P]'s are unbounded)
-  Wrench<Scalar> command;              ///< thrust and torque commanded (before rotor limits)
-  MixerOutput<Scalar> mixer;           ///< rotor speeds to apply, what they achieve, saturation
-  bool position_ran = false;           ///< the position loop ran at this step
-  bool attitude_ran = false;           ///< the attitude loop ran at this step
+  Mask<Scalar> rate_integral_limited = false;           ///< px4's rate integral at its bound on an axis ([P]'s: none)
+  Wrench<Scalar> command;                               ///< thrust and torque commanded (before rotor limits)
+  MixerOutput<Scalar> mixer;                            ///< rotor speeds to apply, what they achieve, saturation
+  bool position_ran = false;                            ///< the position loop ran at this step
+  bool attitude_ran = false;                            ///< the attitude loop ran at this step
 };
 
 namespace detail {

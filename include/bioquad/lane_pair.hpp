@@ -1,8 +1,8 @@
 #pragma once
 /// @file lane_pair.hpp
 /// The cascade's pairs stepped for N drones at once, with Scalar = Lane<T, N> (lane.hpp): LaneCascade
-/// composes an outer and an attitude law whose steps are branch-free (flies_in_lanes: [P]'s cb and bb, bbi,
-/// lee's two laws, [P]'s rate laws and INDI), every loop at the control rate, then the mixer of [P] Eq. (4)
+/// composes an outer and an attitude law whose steps are branch-free (flies_in_lanes: every law of the
+/// pair list, controllers.hpp), every loop at the control rate, then the mixer of [P] Eq. (4)
 /// lane by lane. The laws are the same templates the scalar cascade steps (laws/*.hpp); only the
 /// composition differs from Cascade: a lane whose step is not finite does not stop the other lanes, so
 /// update() commits every lane and returns which lanes stepped finitely (the batched simulator stops the
@@ -151,7 +151,7 @@ using LanePair = LaneCascade<typename detail::LaneOuter<Scalar, Position>::type,
 // choose a code path (PositionParams::mapping, AngleParams::command_rate_feedforward, lee's feed-forward
 // flags and whether its command filter is on) are one value for every lane: same_paths() tells whether
 // drones can share a lane group. Flags that are one value for every drone of a group by construction (bbi's
-// primed, has_prev, applied_count, lee's and INDI's primed: every drone of a group starts at t = 0 and steps
+// primed, has_prev, applied_count, lee's, INDI's and PX4's primed: every drone of a group starts at t = 0 and steps
 // with the others) are the group's, f.group(lane member, scalar member): set_lane leaves them as they are,
 // get_lane reads them.
 
@@ -244,6 +244,37 @@ template <class A, class B, class F> void fields(IndiParams<A>& a, IndiParams<B>
 template <class A, class B, class F> void fields(IndiState<A>& a, IndiState<B>& b, F&& f) {
   f(a.w_prev_B, b.w_prev_B), f(a.dw_filtered_B, b.dw_filtered_B), f(a.tau_filtered_B, b.tau_filtered_B);
   f(a.tau_applied_B, b.tau_applied_B), f.group(a.primed, b.primed);
+}
+
+template <class A, class B, class F> void fields(Px4PositionParams<A>& a, Px4PositionParams<B>& b, F&& f) {
+  f(a.k_p, b.k_p), f(a.k_v_p, b.k_v_p), f(a.k_v_i, b.k_v_i), f(a.k_v_d, b.k_v_d);
+  f(a.velocity_derivative_cutoff_hz, b.velocity_derivative_cutoff_hz), f(a.max_speed_xy_mps, b.max_speed_xy_mps);
+  f(a.max_climb_mps, b.max_climb_mps), f(a.max_descent_mps, b.max_descent_mps), fields(a.limits, b.limits, f);
+  f(a.max_vertical_integral_mps2, b.max_vertical_integral_mps2);
+}
+template <class A, class B, class F> void fields(Px4PositionState<A>& a, Px4PositionState<B>& b, F&& f) {
+  f(a.velocity_integral, b.velocity_integral), f(a.v_prev_W, b.v_prev_W), f(a.dv_filtered_W, b.dv_filtered_W);
+  f.group(a.primed, b.primed);
+}
+template <class A, class B, class F> void fields(Px4AttitudeParams<A>& a, Px4AttitudeParams<B>& b, F&& f) {
+  f(a.k_att, b.k_att), f(a.yaw_weight, b.yaw_weight), f(a.max_rate_radps, b.max_rate_radps);
+}
+template <class A, class B, class F> void fields(Px4RateParams<A>& a, Px4RateParams<B>& b, F&& f) {
+  f(a.k_p, b.k_p), f(a.k_i, b.k_i), f(a.k_d, b.k_d), f(a.integral_limit, b.integral_limit);
+  f(a.derivative_cutoff_hz, b.derivative_cutoff_hz), f(a.torque_scale_Nm, b.torque_scale_Nm);
+}
+template <class A, class B, class F> void fields(Px4RateState<A>& a, Px4RateState<B>& b, F&& f) {
+  f(a.integral, b.integral), f(a.w_prev_B, b.w_prev_B), f(a.dw_filtered_B, b.dw_filtered_B);
+  f.group(a.primed, b.primed);
+}
+template <class A, class B, class F> void fields(MixerSaturationOf<A>& a, MixerSaturationOf<B>& b, F&& f) {
+  f(a.yaw, b.yaw), f(a.thrust, b.thrust), f(a.roll_pitch, b.roll_pitch);
+}
+template <class A, class B, class F> void fields(Px4AttitudeLawParams<A>& a, Px4AttitudeLawParams<B>& b, F&& f) {
+  fields(a.attitude, b.attitude, f), fields(a.rate, b.rate, f);
+}
+template <class A, class B, class F> void fields(Px4AttitudeLawState<A>& a, Px4AttitudeLawState<B>& b, F&& f) {
+  fields(a.rate, b.rate, f), fields(a.saturation_prev, b.saturation_prev, f);
 }
 
 struct SetLane {

@@ -80,10 +80,10 @@ template <typename Scalar> struct AttitudeInput {
 
 /// What an attitude law gives.
 template <typename Scalar> struct AttitudeOutput {
-  Vec3<Scalar> w_c_B = Vec3<Scalar>::Zero();  ///< rate command [rad/s]
-  RateOutput<Scalar> rate;                    ///< [P]'s rate-loop terms; w_c_B, e_Omega and tau_B for every law
-  bool rate_integral_limited = false;         ///< a rate integral at its bound on an axis (px4)
-  Wrench<Scalar> command;                     ///< thrust and torque commanded
+  Vec3<Scalar> w_c_B = Vec3<Scalar>::Zero();   ///< rate command [rad/s]
+  RateOutput<Scalar> rate;                     ///< [P]'s rate-loop terms; w_c_B, e_Omega and tau_B for every law
+  Mask<Scalar> rate_integral_limited = false;  ///< a rate integral at its bound on an axis (px4)
+  Wrench<Scalar> command;                      ///< thrust and torque commanded
 };
 
 /// A step function's result as a residue: 0 for ok, NaN otherwise (laws that check inside their step).

@@ -74,7 +74,8 @@ template <typename Scalar> struct PositionOutput {
   Vec3<Scalar> E_P = Vec3<Scalar>::Zero();    ///< shunting output on e_P (zero for cb)
   Vec3<Scalar> E_V = Vec3<Scalar>::Zero();    ///< shunting output on e_V (zero for cb)
   AttitudeTarget<Scalar> target;
-  bool integral_limited = false;  ///< the loop's own integral is at its bound (px4's vertical velocity integral)
+  Mask<Scalar> integral_limited =
+      false;  ///< the loop's own integral is at its bound (px4's vertical velocity integral)
 };
 
 namespace detail {

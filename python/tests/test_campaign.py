@@ -174,7 +174,7 @@ def test_the_batched_engine_flies_the_scalar_engines_rows(spec):
     pd.testing.assert_frame_equal(batch, scalar, check_exact=False, rtol=1e-9, atol=0)
     with pytest.raises(ValueError, match="engine: must be 'scalar' or 'batch'"):
         bioquad.run_campaign(path, engine="gpu")
-    px4 = path.with_name("px4.toml")
-    px4.write_text(path.read_text().replace('["bb-fbsmc", "cb-fbsmc"]', '["px4"]'))
+    adams = path.with_name("adams.toml")  # CVODE's Adams method: the single-drone simulator's only
+    adams.write_text(path.read_text().replace("control_rate_hz = 500\n", 'control_rate_hz = 500\nintegrator = "adams"\n'))
     with pytest.raises(ValueError, match="flies no flight of this campaign"):
-        bioquad.run_campaign(px4, engine="batch")
+        bioquad.run_campaign(adams, engine="batch")

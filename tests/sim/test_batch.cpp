@@ -458,12 +458,12 @@ TEST(Batch, BbiFlightsMetricsAreTheSingleDroneSimulatorsOneFaulting) {
 }
 
 TEST(Batch, TheSo3PairsFlightsAreTheSingleDroneSimulatorsOneFaulting) {
-  // GIVEN four different flights of each pair on SO(3) the batched engine flies (lee's attitude law after
-  // lee's, cb's, bb's and bbi's outer laws; INDI after lee's), each drone with its own gains of those laws,
+  // GIVEN four different flights of each pair on SO(3) (lee's attitude law after lee's, cb's, bb's and bbi's
+  // outer laws; PX4's laws; INDI after lee's and PX4's), each drone with its own gains of those laws,
   // with sensor noise: in each group one drone that leaves a tight tracking limit
   std::vector<Scenario> flights;
   std::uint64_t seed = 60;
-  for (const char* name : {"lee", "cb-lee", "bb-lee", "bbi-lee", "lee-indi"}) {
+  for (const char* name : {"lee", "cb-lee", "bb-lee", "bbi-lee", "lee-indi", "px4", "px4-indi"}) {
     std::vector<Scenario> group = sweep(4, seed++);
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(-1, 1);
@@ -472,6 +472,8 @@ TEST(Batch, TheSo3PairsFlightsAreTheSingleDroneSimulatorsOneFaulting) {
       s.controller.geometric_position.k_x *= 1 + 0.2 * u(rng);
       s.controller.geometric_attitude.k_R *= 1 + 0.2 * u(rng);
       s.controller.indi.k_rate *= 1 + 0.2 * u(rng);
+      s.controller.px4_position.k_v_p *= 1 + 0.2 * u(rng);
+      s.controller.px4_rate.k_p *= 1 + 0.2 * u(rng);
       SensorNoise noise;
       noise.position_m = Vec3<double>::Constant(0.002);
       noise.attitude_rad = Vec3<double>::Constant(0.002);
@@ -556,16 +558,14 @@ TEST(Batch, WhatItCannotFlyIsRefusedWithTheFlightAndTheReason) {
     EXPECT_NE(std::string(e.what()).find("flight 2"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("rk4 or dopri5"), std::string::npos) << e.what();
   }
-  // PX4's laws branch on values (and fly their loops at their own rates): named with the pairs it flies
-  for (const char* name : {"px4", "px4-indi"}) {
-    Scenario px4 = plain();
-    ASSERT_FALSE(set_controller_by_name(px4, name).has_value());
-    px4.loop_rates = {};
-    const std::optional<std::string> why = batch_unsupported(px4);
-    ASSERT_TRUE(why.has_value()) << name;
-    EXPECT_NE(why->find(std::string("controller ") + name), std::string::npos) << *why;
-    EXPECT_NE(why->find("lee-indi"), std::string::npos) << *why;
-  }
+  // loops at their own rates (PX4's attitude P at 250 Hz, say): every loop at the control rate only
+  Scenario px4 = plain();
+  ASSERT_FALSE(set_controller_by_name(px4, "px4").has_value());
+  EXPECT_FALSE(batch_unsupported(px4).has_value());
+  px4.loop_rates.attitude_rate_hz = 250;
+  const std::optional<std::string> why = batch_unsupported(px4);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_NE(why->find("own rates"), std::string::npos) << *why;
   EXPECT_FALSE(batch_unsupported(plain()).has_value());
 }
 

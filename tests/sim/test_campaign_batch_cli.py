@@ -21,8 +21,8 @@ del sys.argv[1:2]
 
 # The disturbed helix (its start 8 m off), a heavier or lighter vehicle, position noise, a tracking limit
 # just above the start's error and a tilt limit: some flights of bb-fbsmc and cb-sat fault, most complete;
-# bbi-fbsmc brings its disturbance estimate, lee its laws on SO(3). px4 is not a pair the batched engine
-# flies: the engine refuses it and the simulator flies it.
+# bbi-fbsmc brings its disturbance estimate, lee and px4 their laws on SO(3). About half of the flights have
+# rotor drag, which the batched engine does not fly: the engine refuses those and the simulator flies them.
 SPEC = """schema_version = 1
 name = "batch-cli"
 scenario = "disturbed"
@@ -47,6 +47,10 @@ key = "noise.position_m[0]"
 distribution = "uniform"
 min = 0
 max = 0.01
+[[vary]]
+key = "drag.rotor_drag_xy_Nspm"
+distribution = "choice"
+values = [0, 0.01]
 """
 
 # docs/batch.md: the batched engine's metrics equal the single-drone simulator's to 1e-9 relative.
@@ -56,8 +60,9 @@ BOUND = 1e-9
 # pair of bioquad_sim --list on the gusty helix with motor lag, noise and a varied gust. In the test it is
 # flown for 3 s with the gust moved into them (it starts in [0.5, 2] s instead of [21, 26] s).
 ROBUSTNESS = Path(__file__).resolve().parents[2] / "examples" / "campaigns" / "robustness.toml"
-# the pairs the batched engine flies: all but PX4's
-PAIRS = {f"{p}-{r}" for p in ("cb", "bb", "bbi") for r in ("smc", "sat", "bsmc", "fbsmc", "lee")} | {"lee", "lee-indi"}
+# the pairs the batched engine flies: every pair of bioquad_sim --list
+PAIRS = ({f"{p}-{r}" for p in ("cb", "bb", "bbi") for r in ("smc", "sat", "bsmc", "fbsmc", "lee")} |
+         {"lee", "px4", "lee-indi", "px4-indi"})
 
 
 def table(path):
@@ -110,9 +115,11 @@ class BatchCampaignCli(CampaignCliCase):
         self.assertEqual(s.keys(), b.keys())
         self.assertEqual(len(s), 50)
         self.assertNotIn("engine", next(iter(s.values())))
-        statuses = set()
+        statuses, engines = set(), set()
         for key, row in b.items():
-            self.assertEqual(row.pop("engine"), "scalar" if key[1] == "px4" else "batch", key)
+            drag = float(row["drag.rotor_drag_xy_Nspm"]) > 0
+            self.assertEqual(row.pop("engine"), "scalar" if drag else "batch", key)
+            engines.add(drag)
             statuses.add((key[1], row["status"]))
             for col, want in s[key].items():
                 got = row[col]
@@ -121,6 +128,7 @@ class BatchCampaignCli(CampaignCliCase):
                 else:
                     x, y = float(want), float(got)
                     self.assertLessEqual(abs(x - y), BOUND * max(abs(x), 1e-12), (key, col, want, got))
+        self.assertEqual(engines, {True, False})  # both engines flew rows of the same campaign
         # faults are masked per drone: a pair's faulted and complete flights share lane groups
         for pair in ("bb-fbsmc", "cb-sat"):
             self.assertIn((pair, "fault"), statuses)
@@ -233,9 +241,9 @@ class BatchCampaignCli(CampaignCliCase):
     def test_bad_input_is_one_line_and_exit_2(self):
         out = self.dir / "rows.csv"
         self.bad([self.spec, "--engine", "turbo", "--out", out], ["--engine", "'turbo'", "scalar or batch"])
-        px4 = self.dir / "px4.toml"
-        px4.write_text(SPEC.replace('["bb-fbsmc", "cb-sat", "bbi-fbsmc", "lee", "px4"]', '["px4", "px4-indi"]'))
-        self.bad([px4, "--engine", "batch", "--out", out], ["--engine batch", "no flight", "px4"])
+        adams = self.dir / "adams.toml"  # CVODE's Adams method: the single-drone simulator's only
+        adams.write_text(SPEC.replace("control_rate_hz = 1000\n", 'control_rate_hz = 1000\nintegrator = "adams"\n'))
+        self.bad([adams, "--engine", "batch", "--out", out], ["--engine batch", "no flight", "adams"])
         self.assertFalse(out.exists())
         self.campaign(self.spec, "--out", out)
         self.bad([self.spec, "--engine", "batch", "--resume", "--out", out], ["--resume", "--engine scalar"])

@@ -408,11 +408,11 @@ struct LaneMetrics {
     pending_at_limit = select(live, at_limit, pending_at_limit);
     pending_tilt_limited = select(live, u.position.target.tilt_limited, pending_tilt_limited);
     // bbi's estimate at its bound (interval_cost's test per axis; [P]'s pairs have none: a limit of 0)
-    M position_integral(u.position.integral_limited);
+    M position_integral = u.position.integral_limited;
     for (int a = 0; a < 3; ++a)
       position_integral = position_integral || (bio_limit[a] > L(0) && abs(u.d_hat_W[a]) >= bio_limit[a]);
     pending_position_integral = select(live, position_integral, pending_position_integral);
-    pending_rate_integral = select(live, M(u.rate_integral_limited), pending_rate_integral);
+    pending_rate_integral = select(live, u.rate_integral_limited, pending_rate_integral);
   }
 
   Metrics result(int i) const {
@@ -479,7 +479,7 @@ CascadeOutput<double> drone_output(const CascadeOutput<L>& u, int i) {
   o.position.target.euler_c = get_lane(p.target.euler_c, i);
   o.position.target.thrust_N = p.target.thrust_N[i];
   o.position.target.tilt_limited = p.target.tilt_limited[i];
-  o.position.integral_limited = p.integral_limited;
+  o.position.integral_limited = p.integral_limited[i];
   o.attitude_c_R = get_lane(u.attitude_c_R, i);
   o.thrust_vector_W = get_lane(u.thrust_vector_W, i);
   o.d_hat_W = get_lane(u.d_hat_W, i);
@@ -491,7 +491,7 @@ CascadeOutput<double> drone_output(const CascadeOutput<L>& u, int i) {
   o.rate.reaching_term = get_lane(u.rate.reaching_term, i);
   o.rate.E_S = get_lane(u.rate.E_S, i);
   o.rate.tau_B = get_lane(u.rate.tau_B, i);
-  o.rate_integral_limited = u.rate_integral_limited;
+  o.rate_integral_limited = u.rate_integral_limited[i];
   o.command.thrust_N = u.command.thrust_N[i];
   o.command.tau_B = get_lane(u.command.tau_B, i);
   o.mixer.rotor_speed_radps = get_lane(u.mixer.rotor_speed_radps, i);
@@ -755,6 +755,8 @@ template <class F> void parallel_for(std::size_t count, unsigned threads, F&& f)
 }  // namespace
 
 std::optional<std::string> batch_unsupported(const Scenario& s) {
+  if (!s.external_controller.empty())
+    return "controller " + s.external_controller + ": the batched engine flies bioquad's own pairs";
   if (group_fn(s.kind) == nullptr)
     return std::string("controller ") + controller_name(s.kind) + ": the batched engine flies the pairs whose laws " +
            "are branch-free (" + lane_pair_names(std::make_index_sequence<ControllerPairs<double>::size>{}) + ")";
