@@ -8,8 +8,8 @@ Measured, each as the median of --reps repetitions on this machine:
   summary metric per drone, the rows file), --threads 2;
 - the robustness slice, the work scripts/campaign_bench.sh measures (shard 1/500 of
   examples/campaigns/robustness.toml: every pair, noise, gust, motor lag, BSMC at 5 kHz), --threads 2, with
-  --engine scalar and --engine batch, how many of its rows and drone-steps flew on lanes (the others fall
-  back to the simulator), and the same slice cut to the pairs the batched engine flies (PAIRS);
+  --engine scalar and --engine batch, how many of its rows and drone-steps flew on lanes (any other falls
+  back to the simulator), and the same campaign's shard 1/250 (4 flights of each pair: full lane groups);
 - the batched engine alone on the same flights (bioquad_batch_bench), 1 and 2 threads;
 - bioquad.gym.QuadrotorVectorEnv at 1024 drones, step() from Python with fixed actions, env-steps per second;
 - crazyflow 0.4 in its own virtual environment (--crazyflow-python): its Gymnasium vector env at 1024 envs
@@ -93,24 +93,20 @@ import json; print(json.dumps(out))
 # Callgrind parts of a batched run: inclusive instructions of these functions (demangled names).
 PARTS = [
     ("plant", "bioquad::sim::(anonymous namespace)::integrate("),
-    ("controller", "bioquad::LanePair<bioquad::Lane<double, 4>, (bioquad::PositionLaw)1, (bioquad::RateLaw)3>::update("),
+    ("controller", "bioquad::LaneCascade<"),  # its update(), the largest of its members: the first listed
     ("mixer", "bioquad::mix<double, 4>("),
     ("reference", "bioquad::Helix<bioquad::Lane<double, 4> >::sample("),
-    ("flight", "fly_group<(bioquad::PositionLaw)1, (bioquad::RateLaw)3>"),
+    ("flight", "fly_group<"),  # bb-fbsmc's: the only pair flown
 ]
 
 
 # Callgrind parts of bioquad_campaign --engine batch: the lane groups' flights, and the campaign runner
 # around them.
 CAMPAIGN_PARTS = [
-    ("flight", "fly_group<(bioquad::PositionLaw)1, (bioquad::RateLaw)3>"),
+    ("flight", "fly_group<"),  # bb-fbsmc's: the only pair flown
     ("plant", "bioquad::sim::(anonymous namespace)::integrate("),
-    ("controller", "bioquad::LanePair<bioquad::Lane<double, 4>, (bioquad::PositionLaw)1, (bioquad::RateLaw)3>::update("),
+    ("controller", "bioquad::LaneCascade<"),  # its update(), the largest of its members: the first listed
 ]
-
-
-# what the lanes fly: [P]'s pairs and bbi's with [P]'s rate laws
-PAIRS = [f"{p}-{r}" for p in ("cb", "bb", "bbi") for r in ("smc", "sat", "bsmc", "fbsmc")]
 
 
 def rows_of(path):
@@ -118,19 +114,13 @@ def rows_of(path):
         return list(csv.DictReader(line for line in f if not line.startswith("#")))
 
 
-def robustness_text(spec, pairs_only=False, duration=None):
+def robustness_text(spec, duration=None):
     """The robustness campaign file's text with its scenario's path made absolute (to be written elsewhere),
-    with pairs_only its controllers cut to PAIRS (the campaign's own entries for them: the literal BSMC
-    pairs at 5 kHz), with duration its flights that long."""
+    with duration its flights that long."""
     text = re.sub(r'^scenario = "([^"]*)"', lambda s: f'scenario = "{(spec.parent / s.group(1)).resolve()}"',
                   spec.read_text(), count=1, flags=re.M)
-    m = re.search(r"^controllers = \[.*?\]\n", text, flags=re.S | re.M)
-    if not m or not re.search(r"^flights = ", text, flags=re.M):
+    if not re.search(r"^controllers = \[", text, flags=re.M) or not re.search(r"^flights = ", text, flags=re.M):
         sys.exit(f"batch_bench.py: error: {spec}: no controllers list or flights")
-    if pairs_only:
-        entries = [e for e in re.findall(r'\{[^}]*\}|"[^"]*"', m.group(0))
-                   if re.search(r'"([^"]*)"', e).group(1) in PAIRS]
-        text = text[: m.start()] + "controllers = [" + ", ".join(entries) + "]\n" + text[m.end():]
     if duration is not None:
         text = re.sub(r"^flights = ", f"duration_s = {duration}\nflights = ", text, count=1, flags=re.M)
     return text
@@ -142,7 +132,7 @@ ROBUSTNESS_PARTS = [
     ("lanes", "fly_group<"),
     ("noise", "LaneNoise::measure("),
     ("plant", "integrate_continuous("),
-    ("controller", "bioquad::LanePair<"),
+    ("controller", "bioquad::LaneCascade<"),
     ("fallback", "bioquad::sim::Simulator::run("),
 ]
 
@@ -167,18 +157,19 @@ def inclusive_costs(cmd, data):
     return total, functions
 
 
-def callgrind_robustness(campaign, spec, tmp, shard):
-    """Marginal instructions per drone-step of the robustness slice on --engine batch (one thread) by part:
-    two runs with its flights cut to 1 s and 2 s, their difference; of the whole slice and of its rows of
-    PAIRS."""
+def callgrind_robustness(campaign, spec, tmp, shards):
+    """Marginal instructions per drone-step of the robustness campaign on --engine batch (one thread) by part:
+    two runs with its flights cut to 1 s and 2 s, their difference; for each shard of `shards` (the slice,
+    and the shard with full lane groups)."""
     if shutil.which("valgrind") is None or shutil.which("callgrind_annotate") is None:
         return None
     out = {}
-    for key, pairs_only in (("slice", False), ("pairs", True)):
+    for shard in shards:
         runs = []
         for seconds in (1, 2):
-            file, rows, data = (tmp / f"cgr_{key}{seconds}.{ext}" for ext in ("toml", "csv", "out"))
-            file.write_text(robustness_text(spec, pairs_only, seconds))
+            tag = f"{shard.replace('/', '_')}_{seconds}"
+            file, rows, data = (tmp / f"cgr_{tag}.{ext}" for ext in ("toml", "csv", "out"))
+            file.write_text(robustness_text(spec, seconds))
             rows.unlink(missing_ok=True)
             total, functions = inclusive_costs([str(campaign), str(file), "--out", str(rows), "--quiet", "--threads",
                                                 "1", "--shard", shard, "--engine", "batch"], data)
@@ -193,26 +184,27 @@ def callgrind_robustness(campaign, spec, tmp, shard):
         per = {k: (c2[k] - c1[k]) / (s2 - s1) for k in c1}
         per["rest"] = per["lanes"] - per["plant"] - per["controller"] - per["noise"]
         per["runner"] = per["total"] - per["lanes"] - per["fallback"]
-        out[key] = per
+        out[shard] = per
     return out
 
 
-def robustness(exe, spec, tmp, reps, shard):
-    """The robustness slice with both engines, the rows and drone-steps that flew on lanes, and the same
-    slice cut to PAIRS (a copy of the campaign file in tmp: its controllers replaced, its scenario's
-    path made absolute)."""
-    pairs = tmp / "robustness_pairs.toml"
-    pairs.write_text(robustness_text(spec, pairs_only=True))
-    r = {"shard": shard}
-    for key, file in (("slice", spec), ("pairs", pairs)):
-        for engine in ("scalar", "batch"):
+def robustness(exe, spec, tmp, reps, shard, full_shard):
+    """The robustness slice with both engines and the rows and drone-steps that flew on lanes; and the
+    campaign's shard full_shard (full lane groups) with the batched engine (the campaign file copied into tmp,
+    its scenario's path made absolute)."""
+    copy = tmp / "robustness.toml"
+    copy.write_text(robustness_text(spec))
+    r = {"shard": shard, "full_shard": full_shard}
+    for key, which, engines in (("slice", shard, ("scalar", "batch")), ("full", full_shard, ("batch",))):
+        for engine in engines:
             out = tmp / f"rob_{key}_{engine}.csv"
             r[f"{key}_{engine}"] = campaign_bench.throughput(
-                exe, file, out, reps, ["--threads", "2", "--shard", shard, "--engine", engine])
-            if engine == "batch":
-                lanes = [row for row in rows_of(out) if row["engine"] == "batch"]
-                r[f"{key}_{engine}"]["rows_on_lanes"] = len(lanes)
-                r[f"{key}_{engine}"]["drone_steps_on_lanes"] = sum(int(row["samples"]) for row in lanes)
+                exe, copy, out, reps, ["--threads", "2", "--shard", which, "--engine", engine])
+            rows = rows_of(out)
+            lanes = [row for row in rows if row["engine"] == "batch"]
+            r[f"{key}_{engine}"]["rows_on_lanes"] = len(lanes)
+            r[f"{key}_{engine}"]["drone_steps_on_lanes"] = sum(int(row["samples"]) for row in lanes)
+            r[f"{key}_{engine}"]["controllers"] = len({row["controller"] for row in rows})
     return r
 
 
@@ -304,7 +296,7 @@ def markdown(r):
         lines += ["", "Where the instructions of a batched drone-step go (callgrind, one thread, the marginal cost "
                   "of a drone-step: two runs of 8 flights of 1 s and 2 s, their difference):", "",
                   "| part | instructions per drone-step |", "|---|---|"]
-        for key, label in [("controller", "controller (LanePair::update: bb-fbsmc and the mixer)"),
+        for key, label in [("controller", "controller (LaneCascade::update: bb-fbsmc and the mixer)"),
                            ("mixer", "  of which the mixer"),
                            ("plant", "plant (integrate: the engine's RK4, 4 right-hand sides)"), ("reference", "reference (helix)"),
                            ("rest", "rest of the flight: metrics, limits, disturbance steps"
@@ -318,7 +310,7 @@ def markdown(r):
             lines += ["", "Where the instructions of a drone-step of the campaign on the batched engine go "
                       "(`bioquad_campaign --engine batch --threads 1`, measured the same way):", "",
                       "| part | instructions per drone-step |", "|---|---|"]
-            for key, label in [("controller", "controller (LanePair::update)"), ("plant", "plant (integrate)"),
+            for key, label in [("controller", "controller (LaneCascade::update)"), ("plant", "plant (integrate)"),
                                ("rest", "rest of the lane groups' flights: every summary metric, limits, helix"),
                                ("runner", "campaign runner outside the flights: rows, scenarios, threads"),
                                ("total", "total")]:
@@ -333,50 +325,49 @@ def markdown(r):
 def robustness_rows(rob):
     if not rob:
         return []
-    sl, pb = rob["slice_batch"], rob["pairs_batch"]
+    sl, fl = rob["slice_batch"], rob["full_batch"]
     return [f"| campaign, robustness slice (shard {rob['shard']} of `examples/campaigns/robustness.toml`: every pair, "
             f"noise, gust, motor lag, BSMC at 5 kHz; {sl['rows']} rows of 30 s), `--threads 2`, `--engine scalar` and "
             f"`--engine batch` | {fmt(rob['slice_scalar']['drone_steps_per_s_median'])} | "
             f"{fmt(sl['drone_steps_per_s_median'])}: {sl['rows_on_lanes']} of its {sl['rows']} rows and "
             f"{sl['drone_steps_on_lanes'] / sl['drone_steps']:.0%} of its drone-steps on lanes | - |",
-            f"| the same slice cut to the pairs the batched engine flies ({pb['rows']} rows) | "
-            f"{fmt(rob['pairs_scalar']['drone_steps_per_s_median'])} | {fmt(pb['drone_steps_per_s_median'])} | - |"]
+            f"| the same campaign's shard {rob['full_shard']} ({fl['rows']} rows: "
+            f"{fl['rows'] // fl['controllers']} flights of each pair, full lane groups), `--engine batch` | - | "
+            f"{fmt(fl['drone_steps_per_s_median'])} | - |"]
 
 
 def robustness_note(rob, cg=None):
-    """Where the robustness slice's time goes on the batched engine: its lane rows at the rate of the pairs-only
-    run, the rest on the simulator; with cg (callgrind_robustness) its instructions by part."""
+    """Where the robustness slice's time goes on the batched engine: how full its lane groups are, and with cg
+    (callgrind_robustness) its instructions by part, beside those of the shard with full lane groups."""
     if not rob:
         return []
-    table = []
+    sl, fl = rob["slice_batch"], rob["full_batch"]
+    per_pair = sl["rows"] // sl["controllers"]
+    lines = [f"The slice holds {per_pair} flights of each pair, so a lane group flies {min(per_pair, 4)} drones in its "
+             f"4 lanes: {min(per_pair, 4) / 4:.0%} of every lane operation's work is a drone's. Shard "
+             f"{rob['full_shard']} of the same campaign fills them ({min(fl['rows'] // fl['controllers'], 4)} drones "
+             f"per group): {fmt(fl['drone_steps_per_s_median'])} drone-steps/s against the slice's "
+             f"{fmt(sl['drone_steps_per_s_median'])} in the same run."]
+    if sl["rows_on_lanes"] < sl["rows"]:
+        lines[0] += (f" {sl['rows'] - sl['rows_on_lanes']} of the slice's rows fell back to the single-drone "
+                     "simulator (docs/batch.md, \"What it flies\").")
     if cg:
-        p, q = cg["pairs"], cg["slice"]
-        table = ["Where the instructions of a drone-step of the robustness slice on `--engine batch` go (callgrind, "
-                 "one thread, the marginal cost: its flights cut to 1 s and 2 s, their difference), for the whole "
-                 "slice and for its rows of the pairs the batched engine flies:", "",
-                 "| part | whole slice | the lanes' pairs |", "|---|---|---|"]
-        for key, label in [("fallback", "the other pairs on the single-drone simulator"),
-                           ("lanes", "the lane groups' flights"),
+        q, f = cg[rob["shard"]], cg[rob["full_shard"]]
+        lines += ["", "Where the instructions of a drone-step of the robustness campaign on `--engine batch` go "
+                  "(callgrind, one thread, the marginal cost: its flights cut to 1 s and 2 s, their difference), "
+                  "for the slice and for the shard with full lane groups:", "",
+                  f"| part | slice (shard {rob['shard']}) | full lane groups (shard {rob['full_shard']}) |",
+                  "|---|---|---|"]
+        for key, label in [("lanes", "the lane groups' flights"),
                            ("plant", "  plant (motor lag, gust: integrate_continuous)"),
-                           ("controller", "  controllers (LanePair::update)"),
+                           ("controller", "  controllers (LaneCascade::update)"),
                            ("noise", "  sensor noise (LaneNoise::measure: the drones' streams and Box-Muller in lanes)"),
                            ("rest", "  rest: metrics, limits, helix"),
+                           ("fallback", "flights on the single-drone simulator"),
                            ("runner", "campaign runner outside the flights"), ("total", "total")]:
             # (a marginal cost below zero is the measurement's noise: 0)
-            whole = f"{max(q[key], 0):,.0f}"
-            table.append(f"| {label} | {whole} | {max(p[key], 0):,.0f} |")
-        per_pair = rob["pairs_batch"]["rows"] // len(PAIRS)
-        table += ["", f"The slice holds {per_pair} flights of each pair, so a lane group flies {min(per_pair, 4)} drones "
-                  f"in its 4 lanes: {min(per_pair, 4) / 4:.0%} of every lane operation's work is a drone's.", ""]
-    sl, pb = rob["slice_batch"], rob["pairs_batch"]
-    wall = statistics.median(sl["wall_s"])
-    lanes_s = sl["drone_steps_on_lanes"] / pb["drone_steps_per_s_median"]
-    rest = sl["drone_steps"] - sl["drone_steps_on_lanes"]
-    return [f"The robustness slice's other pairs (`lee`, `px4`, `*-lee`, `*-indi`: {sl['rows'] - sl['rows_on_lanes']} "
-            f"rows, {rest / sl['drone_steps']:.0%} of its drone-steps) fall back to the single-drone simulator "
-            f"(docs/batch.md, \"What it flies\"). At the rate of the pairs-only run its lane rows take about "
-            f"{lanes_s:.2f} s of the batch run's {wall:.2f} s, so the fallback takes the rest: it bounds the slice's "
-            f"rate until the batched engine flies those pairs.", "", *table]
+            lines.append(f"| {label} | {max(q[key], 0):,.0f} | {max(f[key], 0):,.0f} |")
+    return lines
 
 
 def main():
@@ -389,6 +380,8 @@ def main():
     ap.add_argument("--env-steps", type=int, default=200)
     ap.add_argument("--robustness", help="examples/campaigns/robustness.toml: also measure its slice")
     ap.add_argument("--robustness-shard", default="1/500", help="the robustness slice (scripts/campaign_bench.sh's)")
+    ap.add_argument("--robustness-full-shard", default="1/250",
+                    help="a shard of the same campaign whose lane groups are full (4 flights of each pair)")
     ap.add_argument("--callgrind", action="store_true")
     ap.add_argument("--doc", help="docs/benchmarks.md: replace the batch-bench section")
     ap.add_argument("--json", help="write the figures here")
@@ -407,7 +400,7 @@ def main():
                                                         ["--threads", "2", "--engine", "batch"])
         if a.robustness:
             r["robustness"] = robustness(build / "apps" / "bioquad_campaign", Path(a.robustness).resolve(), tmp, a.reps,
-                                         a.robustness_shard)
+                                         a.robustness_shard, a.robustness_full_shard)
         exe = build / "src" / "sim" / "batch" / "bioquad_batch_bench"
         r["batch_1"] = batch(exe, a.flights, a.duration, a.reps, 1)
         r["batch_2"] = batch(exe, a.flights, a.duration, a.reps, 2)
@@ -429,8 +422,9 @@ def main():
             r["callgrind"] = callgrind(exe, tmp)
             r["callgrind_campaign"] = callgrind(exe, tmp, build / "apps" / "bioquad_campaign")
             if a.robustness:
-                r["callgrind_robustness"] = callgrind_robustness(build / "apps" / "bioquad_campaign",
-                                                                 Path(a.robustness).resolve(), tmp, a.robustness_shard)
+                r["callgrind_robustness"] = callgrind_robustness(
+                    build / "apps" / "bioquad_campaign", Path(a.robustness).resolve(), tmp,
+                    [a.robustness_shard, a.robustness_full_shard])
     r["load_average"] = os.getloadavg()[0]
     scalar_json = Path(__file__).resolve().parent.parent / "docs" / "campaign_bench.json"
     if scalar_json.exists():
