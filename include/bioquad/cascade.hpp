@@ -34,8 +34,12 @@ template <typename Scalar> struct CascadeOutput {
 namespace detail {
 
 /// Every input of a cascade step finite: the measured state and the reference, with one comparison.
+/// Flattened, so that its eight finite_residue() are always inlined into it: left to the inliner, they were
+/// inlined or not depending on where a large unit (the firmware's, with every pair) reached GCC's
+/// inline-unit-growth limit, and two out-of-line calls cost Controller<float>'s step 7 instructions on the
+/// Cortex-M4F (docs/firmware.md) when an unrelated law grew.
 template <typename Scalar>
-bool inputs_finite(const ReferenceSample<Scalar>& ref, const PlantState<Scalar>& meas) noexcept {
+[[gnu::flatten]] bool inputs_finite(const ReferenceSample<Scalar>& ref, const PlantState<Scalar>& meas) noexcept {
   return finite_residue(meas.p_W) + finite_residue(meas.v_W) + finite_residue(meas.euler) + finite_residue(meas.w_B) +
              finite_residue(ref.p_W) + finite_residue(ref.v_W) + finite_residue(ref.a_W) + finite_residue(ref.psi) ==
          Scalar(0);
