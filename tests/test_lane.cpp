@@ -185,6 +185,62 @@ TYPED_TEST(LaneTest, SelectionIsTheScalarTernaryLaneByLane) {
   }
 }
 
+TYPED_TEST(LaneTest, BbiUpdateFlagsExactlyTheLanesWhoseAppliedAccelerationIsNotFinite) {
+  using T = TypeParam;
+  constexpr int N = width<T>;
+  const ControllerParams<T> c = firmware_preset<T>().controller;
+  const T nan = std::numeric_limits<T>::quiet_NaN(), inf = std::numeric_limits<T>::infinity();
+  // GIVEN N bbi drones whose applied acceleration a_m is NaN, +Inf or -Inf in one component in lanes 1, 2, 3
+  // (mod 4) and finite in the others, on the observer's first step (which ignores a_m but checks it, as
+  // bio_integral_position_step() always has) and on the next one
+  PositionParams<L<T>> bb;
+  PositionDerived<L<T>> derived;
+  BioIntegralParams<L<T>> prm;
+  VehicleParams<L<T>> model;
+  Vec3<L<T>> p_W, v_W, a_W;
+  const T bad[] = {T(0.5), nan, inf, -inf};
+  for (int i = 0; i < N; ++i) {
+    set_lane(bb, i, c.position);
+    set_lane(derived, i, PositionDerived<T>::of(c.position));
+    set_lane(prm, i, c.bio_integral);
+    set_lane(model, i, c.model);
+    set_lane(p_W, i, Vec3<T>(T(0.3), T(-0.2), T(0.1 * i)));
+    set_lane(v_W, i, Vec3<T>(T(0.1), T(0.05 * i), T(-0.2)));
+    Vec3<T> a(T(0.5), T(-1), T(0.2));
+    a[i % 3] = bad[i % 4];
+    set_lane(a_W, i, a);
+  }
+  const ReferenceSample<L<T>> ref;
+  BioIntegralState<L<T>> st;
+  for (int step = 0; step < 2; ++step) {
+    // WHEN bio_integral_update() steps all lanes at once
+    BioIntegralState<L<T>> next;
+    BioIntegralOutput<L<T>> obs;
+    L<T> residue;
+    detail::bio_integral_update(bb, derived, prm, model, st, next, ref, p_W, v_W, a_W, L<T>(T(1e-3)), obs, residue);
+    // THEN the residue is NaN in exactly the lanes with a non-finite a_m, and 0 in the others
+    for (int i = 0; i < N; ++i) {
+      if (i % 4 == 0) {
+        EXPECT_EQ(residue[i], T(0)) << "step " << step << " lane " << i;
+      } else {
+        EXPECT_TRUE(std::isnan(residue[i])) << "step " << step << " lane " << i;
+      }
+    }
+    st = next;
+  }
+  // and the scalar step rejects such an a_m on its first step too, with its state untouched
+  BioIntegralState<T> scalar;
+  PositionOutput<T> out;
+  BioIntegralOutput<T> obs;
+  for (const T x : {nan, inf, -inf}) {
+    EXPECT_EQ(bio_integral_position_step(c.position, c.bio_integral, c.model, scalar, ReferenceSample<T>{},
+                                         Vec3<T>(T(0.3), T(-0.2), T(0.1)), Vec3<T>(T(0.1), T(0), T(-0.2)),
+                                         Vec3<T>(x, T(0), T(0)), T(1e-3), out, obs),
+              StepResult::invalid_input);
+    EXPECT_FALSE(scalar.primed);
+  }
+}
+
 /// The pairs the lane tests fly, each as PairOf<Scalar> (a LaneCascade).
 template <PositionLaw P, RateLaw R> struct EulerPair { template <typename S> using type = LanePair<S, P, R>; };
 template <typename S> using BbFbsmc = LanePair<S, PositionLaw::bio_backstepping, RateLaw::bio_sliding_mode_firmware>;
