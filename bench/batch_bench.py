@@ -201,7 +201,7 @@ def robustness(exe, spec, tmp, reps, shard, full_shard):
             r[f"{key}_{engine}"] = campaign_bench.throughput(
                 exe, copy, out, reps, ["--threads", "2", "--shard", which, "--engine", engine])
             rows = rows_of(out)
-            lanes = [row for row in rows if row["engine"] == "batch"]
+            lanes = [row for row in rows if row.get("engine") == "batch"]
             r[f"{key}_{engine}"]["rows_on_lanes"] = len(lanes)
             r[f"{key}_{engine}"]["drone_steps_on_lanes"] = sum(int(row["samples"]) for row in lanes)
             r[f"{key}_{engine}"]["controllers"] = len({row["controller"] for row in rows})
