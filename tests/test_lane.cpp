@@ -1,7 +1,8 @@
 // Lanes (lane.hpp, lane_pair.hpp): the lane-wise elementary functions against the C library's, the
-// selection helpers against their scalar meaning, LanePair against FixedPair and bbi's scalar cascade (bit
-// for bit for float and double), and a lane of N drones against N scalar flights of bb-fbsmc and of
-// bbi-fbsmc on the helix (bounds below).
+// selection helpers against their scalar meaning, the lanes' quaternion of a rotation against Eigen's,
+// LaneCascade against the scalar cascade of every pair it is tested with (bit for bit for float and double:
+// bb-fbsmc, bbi with [P]'s rate laws, lee, cb-lee, bbi-lee, lee-indi, px4, px4-indi), and a lane of N drones
+// against N scalar flights of those pairs on the helix (bounds below).
 #include <gtest/gtest.h>
 
 #include "scalars.hpp"

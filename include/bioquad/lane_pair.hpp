@@ -14,6 +14,8 @@
 #include <bioquad/lane.hpp>
 #include <bioquad/reference.hpp>
 
+#include <type_traits>
+
 namespace bioquad {
 
 /// [P] Eq. (4) inverse with rotor limits, mix()'s policy lane by lane. The common case (no roll/pitch
@@ -63,7 +65,7 @@ template <class Law, class = void> struct BranchFree : std::false_type {};
 template <class Law>
 struct BranchFree<Law, std::void_t<decltype(Law::branch_free)>> : std::bool_constant<Law::branch_free> {};
 template <class Outer, class Attitude>
-inline constexpr bool flies_in_lanes = BranchFree<Outer>::value&& BranchFree<Attitude>::value;
+inline constexpr bool flies_in_lanes = std::conjunction_v<BranchFree<Outer>, BranchFree<Attitude>>;
 
 /// An outer law and an attitude law (law.hpp) composed as Cascade<Outer, Attitude, false> composes them,
 /// every loop at the control rate, for any Scalar; for Scalar = Lane<T, N> the two laws must fly in lanes.
