@@ -401,6 +401,32 @@ TEST(Batch, ADronesResultDependsNeitherOnItsLaneNeighboursNorOnTheThreads) {
   EXPECT_EQ(one[5].metrics.thrust_effort_N2s, alone[0].metrics.thrust_effort_N2s);
 }
 
+/// Groups of four flights against the single-drone simulator, the fourth of each group faulting: the status
+/// (and a fault's cause and time), the samples and every summary metric, to 1e-9 relative. The largest
+/// relative difference.
+double expect_groups_are_the_single_drone_simulators(const std::vector<Scenario>& flights,
+                                                     const std::vector<BatchRun>& runs) {
+  double worst = 0;
+  for (std::size_t i = 0; i < flights.size(); ++i) {
+    const Single want = single(flights[i]);
+    const BatchRun& got = runs[i];
+    const std::string name = std::string(controller_name(flights[i].kind)) + " flight " + std::to_string(i);
+    EXPECT_EQ(got.result.status, want.result.status) << name << ": " << got.result.fault;
+    EXPECT_EQ(got.result.status, i % 4 == 3 ? RunStatus::fault : RunStatus::complete) << name;
+    EXPECT_EQ(got.result.cause, want.result.cause) << name;
+    EXPECT_EQ(got.result.fault_t_s, want.result.fault_t_s) << name;
+    EXPECT_EQ(got.metrics.samples, want.metrics.samples) << name;
+    for (const MetricField& m : summary_metrics()) {
+      const std::optional<double> a = m.of(got.metrics), b = m.of(want.metrics);
+      EXPECT_EQ(a.has_value(), b.has_value()) << name << ": " << m.key;
+      if (!a || !b) continue;
+      EXPECT_LE(relative(*a, *b), 1e-9) << name << ": " << m.key << " " << *a << " against " << *b;
+      worst = std::max(worst, relative(*a, *b));
+    }
+  }
+  return worst;
+}
+
 /// The sweep's flights flown by bbi with the rate law `rate` (at 5 kHz for bsmc, as the robustness campaign
 /// flies it: [P]'s bsmc at 1 kHz chatters into the rotor limits).
 std::vector<Scenario> bbi_sweep(int n, std::uint64_t seed, RateLaw rate) {
@@ -430,30 +456,12 @@ TEST(Batch, BbiFlightsMetricsAreTheSingleDroneSimulatorsOneFaulting) {
   for (const Scenario& s : flights) ASSERT_FALSE(batch_unsupported(s).has_value()) << controller_name(s.kind);
   // WHEN the batched engine flies them, and the single-drone simulator each one
   const std::vector<BatchRun> runs = run_batch(flights);
-  double worst = 0;
-  for (std::size_t i = 0; i < flights.size(); ++i) {
-    const Single want = single(flights[i]);
-    const BatchRun& got = runs[i];
-    const std::string name = std::string(controller_name(flights[i].kind)) + " flight " + std::to_string(i);
-    // THEN the status (and a fault's cause and time) and every summary metric agree, to 1e-9 relative
-    ASSERT_EQ(got.result.status, want.result.status) << name << ": " << got.result.fault;
-    ASSERT_EQ(got.result.status, i % 4 == 3 ? RunStatus::fault : RunStatus::complete) << name;
-    EXPECT_EQ(got.result.cause, want.result.cause) << name;
-    EXPECT_EQ(got.result.fault_t_s, want.result.fault_t_s) << name;
-    EXPECT_EQ(got.metrics.samples, want.metrics.samples) << name;
-    for (const MetricField& m : summary_metrics()) {
-      const std::optional<double> a = m.of(got.metrics), b = m.of(want.metrics);
-      ASSERT_EQ(a.has_value(), b.has_value()) << name << ": " << m.key;
-      if (!a) continue;
-      EXPECT_LE(relative(*a, *b), 1e-9) << name << ": " << m.key << " " << *a << " against " << *b;
-      worst = std::max(worst, relative(*a, *b));
-    }
-    // and the drone with B_d below its force spends time with its estimate at the bound (the others too
-    // little to count before their estimate settles, if at all)
-    if (i % 4 == 1) {
-      EXPECT_GT(got.metrics.time_at_position_integral_limit_s, 1.0) << name;
-    }
-  }
+  // THEN the status (and a fault's cause and time) and every summary metric agree, to 1e-9 relative
+  const double worst = expect_groups_are_the_single_drone_simulators(flights, runs);
+  // and the drone with B_d below its force spends time with its estimate at the bound (the others too
+  // little to count before their estimate settles, if at all)
+  for (std::size_t i = 1; i < flights.size(); i += 4)
+    EXPECT_GT(runs[i].metrics.time_at_position_integral_limit_s, 1.0) << "flight " << i;
   std::printf("bbi: largest relative difference of a metric: %.3g\n", worst);
 }
 
@@ -488,25 +496,8 @@ TEST(Batch, TheSo3PairsFlightsAreTheSingleDroneSimulatorsOneFaulting) {
   for (const Scenario& s : flights) ASSERT_FALSE(batch_unsupported(s).has_value()) << controller_name(s.kind);
   // WHEN the batched engine flies them, and the single-drone simulator each one
   const std::vector<BatchRun> runs = run_batch(flights);
-  double worst = 0;
-  for (std::size_t i = 0; i < flights.size(); ++i) {
-    const Single want = single(flights[i]);
-    const BatchRun& got = runs[i];
-    const std::string name = std::string(controller_name(flights[i].kind)) + " flight " + std::to_string(i);
-    // THEN the status (and a fault's cause and time) and every summary metric agree, to 1e-9 relative
-    ASSERT_EQ(got.result.status, want.result.status) << name << ": " << got.result.fault;
-    ASSERT_EQ(got.result.status, i % 4 == 3 ? RunStatus::fault : RunStatus::complete) << name;
-    EXPECT_EQ(got.result.cause, want.result.cause) << name;
-    EXPECT_EQ(got.result.fault_t_s, want.result.fault_t_s) << name;
-    EXPECT_EQ(got.metrics.samples, want.metrics.samples) << name;
-    for (const MetricField& m : summary_metrics()) {
-      const std::optional<double> a = m.of(got.metrics), b = m.of(want.metrics);
-      ASSERT_EQ(a.has_value(), b.has_value()) << name << ": " << m.key;
-      if (!a) continue;
-      EXPECT_LE(relative(*a, *b), 1e-9) << name << ": " << m.key << " " << *a << " against " << *b;
-      worst = std::max(worst, relative(*a, *b));
-    }
-  }
+  // THEN the status (and a fault's cause and time) and every summary metric agree, to 1e-9 relative
+  const double worst = expect_groups_are_the_single_drone_simulators(flights, runs);
   std::printf("pairs on SO(3): largest relative difference of a metric: %.3g\n", worst);
 }
 
