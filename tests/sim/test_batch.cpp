@@ -15,6 +15,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <utility>
 
 namespace {
 
@@ -401,11 +402,12 @@ TEST(Batch, ADronesResultDependsNeitherOnItsLaneNeighboursNorOnTheThreads) {
   EXPECT_EQ(one[5].metrics.thrust_effort_N2s, alone[0].metrics.thrust_effort_N2s);
 }
 
-/// Groups of four flights against the single-drone simulator, the fourth of each group faulting: the status
-/// (and a fault's cause and time), the samples and every summary metric, to 1e-9 relative. The largest
-/// relative difference.
-double expect_groups_are_the_single_drone_simulators(const std::vector<Scenario>& flights,
-                                                     const std::vector<BatchRun>& runs) {
+/// Groups of four flights, flown by the batched engine and each by the single-drone simulator, the fourth of
+/// each group faulting: the status (and a fault's cause and time), the samples and every summary metric
+/// agree, to 1e-9 relative. The runs and the largest relative difference.
+std::pair<std::vector<BatchRun>, double> expect_groups_fly_as_the_single_drone_simulator(
+    const std::vector<Scenario>& flights) {
+  std::vector<BatchRun> runs = run_batch(flights);
   double worst = 0;
   for (std::size_t i = 0; i < flights.size(); ++i) {
     const Single want = single(flights[i]);
@@ -424,7 +426,7 @@ double expect_groups_are_the_single_drone_simulators(const std::vector<Scenario>
       worst = std::max(worst, relative(*a, *b));
     }
   }
-  return worst;
+  return {std::move(runs), worst};
 }
 
 /// The sweep's flights flown by bbi with the rate law `rate` (at 5 kHz for bsmc, as the robustness campaign
@@ -455,9 +457,8 @@ TEST(Batch, BbiFlightsMetricsAreTheSingleDroneSimulatorsOneFaulting) {
   }
   for (const Scenario& s : flights) ASSERT_FALSE(batch_unsupported(s).has_value()) << controller_name(s.kind);
   // WHEN the batched engine flies them, and the single-drone simulator each one
-  const std::vector<BatchRun> runs = run_batch(flights);
   // THEN the status (and a fault's cause and time) and every summary metric agree, to 1e-9 relative
-  const double worst = expect_groups_are_the_single_drone_simulators(flights, runs);
+  const auto [runs, worst] = expect_groups_fly_as_the_single_drone_simulator(flights);
   // and the drone with B_d below its force spends time with its estimate at the bound (the others too
   // little to count before their estimate settles, if at all)
   for (std::size_t i = 1; i < flights.size(); i += 4)
@@ -495,9 +496,8 @@ TEST(Batch, TheSo3PairsFlightsAreTheSingleDroneSimulatorsOneFaulting) {
   }
   for (const Scenario& s : flights) ASSERT_FALSE(batch_unsupported(s).has_value()) << controller_name(s.kind);
   // WHEN the batched engine flies them, and the single-drone simulator each one
-  const std::vector<BatchRun> runs = run_batch(flights);
   // THEN the status (and a fault's cause and time) and every summary metric agree, to 1e-9 relative
-  const double worst = expect_groups_are_the_single_drone_simulators(flights, runs);
+  const auto [runs, worst] = expect_groups_fly_as_the_single_drone_simulator(flights);
   std::printf("pairs on SO(3): largest relative difference of a metric: %.3g\n", worst);
 }
 
